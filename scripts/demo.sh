@@ -14,7 +14,7 @@ stage() { printf '\n== %s\n' "$*"; }
 
 stage "1. ingest the Label Studio export -> $out/sample.imdial.jsonl"
 "$imdial" ingest labelstudio "$sample/labelstudio-export.json" --images "$sample/images" \
-  -o "$out/sample.imdial.jsonl" --report "$out/ingest-report.json"
+  --clouds "$sample/scenes" -o "$out/sample.imdial.jsonl" --report "$out/ingest-report.json"
 
 stage "2. validate -> $out/validation.json"
 "$imdial" validate "$out/sample.imdial.jsonl" --images
@@ -44,7 +44,10 @@ stage "7. evaluation table (Acc@0.5/0.9 with 95% intervals, upper bound, interac
   --by split --format md -o "$out/eval.md"
 cat "$out/eval.md"
 
-stage "8. grasp replay on the scenes' labelled clouds: paper's rule vs full pipeline -> $out/replay-bench.md"
+stage "8. grasp the objects PROGrasp chose: OG on each record's point cloud -> $out/grasps.jsonl"
+"$imdial" replay "$out/traces-prograsp.jsonl" --dataset "$out/eval-set.imdial.jsonl" -o "$out/grasps.jsonl"
+
+stage "9. grasp replay on the scenes' labelled clouds: paper's rule vs full pipeline -> $out/replay-bench.md"
 "$imdial" replay-bench "$sample/scenes" > "$out/replay-bench.md"
 tail -n 1 "$out/replay-bench.md"
 

@@ -21,6 +21,7 @@ int run_ingest(int argc, char** argv) {
   ls->add_option("-o,--output", opt.output, "IM-Dial output (written atomically, only when there are no errors)")
       ->required();
   ls->add_option("--images", opt.images_dir, "folder the export's image references resolve under")->required();
+  ls->add_option("--clouds", opt.clouds_dir, "folder the tasks' point cloud references (data.cloud) resolve under (default: --images)");
   ls->add_option("--mapping", opt.mapping_file,
                  "mapping of control names and labels to IM-Dial roles (default: data/labelstudio/imdial.mapping.json)");
   ls->add_option("--report", opt.report_file, "write every skipped task/region, warning and error here (JSON)");

@@ -37,6 +37,7 @@ int run_labelstudio(int argc, char** argv) {
   tk->add_option("dataset", tasks.input, "IM-Dial dataset")->required();
   tk->add_option("-o,--output", tasks.output, "tasks.json (written atomically)")->required();
   tk->add_option("--image-url", tasks.image_url, "prefix of data.image, e.g. /data/local-files/?d=imdial/images/")->required();
+  tk->add_option("--cloud-url", tasks.cloud_url, "prefix of data.cloud for records with a cloud (default: --image-url)");
   tk->add_option("--mapping", tasks.mapping_file, "mapping file (default: the one matching imdial.xml)");
 
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;

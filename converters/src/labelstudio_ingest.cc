@@ -29,6 +29,8 @@ Status IngestOptions::check() const {
   if (input.empty()) return make_error("no export file", "EXPORT");
   if (!images_dir.empty() && !std::filesystem::is_directory(images_dir))
     return make_error("'" + images_dir.string() + "' is not a folder", "--images");
+  if (!clouds_dir.empty() && !std::filesystem::is_directory(clouds_dir))
+    return make_error("'" + clouds_dir.string() + "' is not a folder", "--clouds");
   if (max_errors == 0) return make_error("must be at least 1", "max_errors");
   return {};
 }
@@ -667,6 +669,38 @@ class Ingester {
     return make_error("image '" + reference + "' not found under --images (tried " + tried + ")", field);
   }
 
+  // data[cloud_key]: absent = no cloud; otherwise a reference resolved like the image's (under
+  // --clouds, else --images). The file must exist; it is read only by the grasp commands.
+  Result<std::optional<CloudRef>> cloud_of(element data, const std::string& field) {
+    element value;
+    if (data.at_key(map_.cloud_key).get(value) != simdjson::SUCCESS || value.is_null()) return std::optional<CloudRef>{};
+    std::string_view reference;
+    if (value.get(reference) != simdjson::SUCCESS || reference.empty())
+      return make_error("not a non-empty string (the point cloud reference), got " + type_of(value), field);
+    CloudRef c;
+    c.format = map_.cloud_format;
+    c.intrinsics = map_.cloud_intrinsics;
+    c.depth_scale = map_.cloud_depth_scale;
+    const std::filesystem::path& dir = opt_.clouds_dir.empty() ? opt_.images_dir : opt_.clouds_dir;
+    if (opt_.images_dir.empty() && opt_.clouds_dir.empty()) {
+      c.file = ls::image_local_name(reference);
+      return std::optional<CloudRef>{std::move(c)};
+    }
+    auto cands = ls::image_candidates(reference, dir);
+    for (const auto& p : cands) {
+      std::error_code ec;
+      if (std::filesystem::is_regular_file(p, ec)) {
+        c.file = record_image_file(p);
+        return std::optional<CloudRef>{std::move(c)};
+      }
+    }
+    std::string tried;
+    for (const auto& p : cands) tried += (tried.empty() ? "" : ", ") + p.string();
+    return make_error("point cloud '" + std::string(reference) + "' not found under " +
+                          (opt_.clouds_dir.empty() ? "--images" : "--clouds") + " (tried " + tried + ")",
+                      field);
+  }
+
   std::string record_image_file(const std::filesystem::path& resolved) const {
     std::error_code ec;
     auto rel = std::filesystem::relative(std::filesystem::absolute(resolved), out_dir_, ec);
@@ -693,6 +727,15 @@ class Ingester {
       rec.image.sha256 = img->info.sha256;
     } else {
       rec.image.file = ls::image_local_name(reference);
+    }
+    if (!map_.cloud_key.empty()) {
+      auto cloud = cloud_of(data, where + ": data." + map_.cloud_key);
+      if (!cloud) {
+        Outcome o;
+        o.error = cloud.error();
+        return o;
+      }
+      rec.cloud = std::move(*cloud);
     }
     // Regions: gather box parts by region id.
     std::vector<std::size_t> boxes;

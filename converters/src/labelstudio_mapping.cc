@@ -109,6 +109,11 @@ Status LabelStudioMapping::check() const {
   if (!has_target) return make_error("no label has the role 'target'", "boxes.labels");
   if (!has_utterance) return make_error("no text control has the role 'utterance'", "texts");
   if (!(iou_threshold > 0 && iou_threshold <= 1)) return make_error("must be in (0, 1]", "iou_threshold");
+  if (cloud_format == CloudFormat::kDepth16Png && (!cloud_intrinsics || !cloud_depth_scale))
+    return make_error("depth16-png needs intrinsics and depth_scale", "cloud");
+  if (cloud_intrinsics && !(cloud_intrinsics->fx > 0 && cloud_intrinsics->fy > 0))
+    return make_error("fx and fy must be > 0", "cloud.intrinsics");
+  if (cloud_depth_scale && !(*cloud_depth_scale > 0)) return make_error("must be > 0", "cloud.depth_scale");
   return {};
 }
 
@@ -195,6 +200,31 @@ Result<LabelStudioMapping> parse_labelstudio_mapping(std::string_view json, std:
   if (auto v = o.opt_number("iou_threshold")) m.iou_threshold = *v;
   if (auto v = o.opt_string("record_id_key")) m.record_id_key = *v;
   if (auto v = o.opt_string("split_key")) m.split_key = *v;
+  if (auto e = o.get("cloud")) {
+    if (e->is_null()) {
+      m.cloud_key.clear();
+    } else {
+      JsonObject c = r.object(*e, "cloud");
+      if (auto k = c.opt_string("data_key")) m.cloud_key = *k;
+      if (auto f = c.opt_string("format")) {
+        auto format = parse_cloud_format(*f);
+        if (format) m.cloud_format = *format;
+        else r.fail("cloud.format", format.error().message);
+      }
+      if (auto ie = c.get("intrinsics")) {
+        JsonObject in = r.object(*ie, "cloud.intrinsics");
+        Intrinsics k;
+        k.fx = in.number("fx");
+        k.fy = in.number("fy");
+        k.cx = in.number("cx");
+        k.cy = in.number("cy");
+        in.no_other_keys();
+        m.cloud_intrinsics = k;
+      }
+      if (auto v = c.opt_number("depth_scale")) m.cloud_depth_scale = *v;
+      c.no_other_keys();
+    }
+  }
   o.no_other_keys();
   if (r.failed()) {
     Error e = r.error();

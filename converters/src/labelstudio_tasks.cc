@@ -87,6 +87,7 @@ Result<std::string> labelstudio_tasks_json(const std::vector<Record>& records, c
     w.key(m.image_key).value(options.image_url + file_name_of(rec.image.file));
     if (!m.record_id_key.empty()) w.key(m.record_id_key).value(rec.id);
     if (!m.split_key.empty()) w.key(m.split_key).value(to_string(rec.split));
+    if (!m.cloud_key.empty() && rec.cloud) w.key(m.cloud_key).value((options.cloud_url.empty() ? options.image_url : options.cloud_url) + file_name_of(rec.cloud->file));
     w.end_object();
     w.key("predictions").begin_array().begin_object();
     w.key("model_version").value(options.model_version);

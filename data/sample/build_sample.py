@@ -146,12 +146,14 @@ def stamp(base, seconds):
 
 def write_export(spec, objects):
     rng = random.Random(2024)
-    uploads = {s["name"]: "%08x" % rng.getrandbits(32) for s in spec["scenes"]}
+    # The tasks were imported as one JSON file naming the images and clouds in local-files storage
+    # (LOCAL_FILES_DOCUMENT_ROOT holding imdial-sample/), so data carries both references.
+    upload = "%08x-imdial-sample-tasks.json" % rng.getrandbits(32)
+    local = "/data/local-files/?d=imdial-sample"
     tasks = []
     project = 3
     for i, d in enumerate(spec["dialogues"]):
         scene, objs = d["scene"], objects[d["scene"]]
-        upload = f"{uploads[scene]}-{scene}.png"
         results = []
         r0_ids = {}
         for o in d["R0"]:
@@ -184,7 +186,7 @@ def write_export(spec, objects):
             "last_created_by": None}
         tasks.append({
             "id": 40 + i, "annotations": [annotation], "file_upload": upload, "drafts": [], "predictions": [],
-            "data": {"image": f"/data/upload/{project}/{upload}"}, "meta": {}, "created_at": stamp(0, 8 * 3600 + i),
+            "data": {"image": f"{local}/images/{scene}.png", "cloud": f"{local}/scenes/{scene}.pcd"}, "meta": {}, "created_at": stamp(0, 8 * 3600 + i),
             "updated_at": updated, "inner_id": i + 1, "total_annotations": 1, "cancelled_annotations": 0,
             "total_predictions": 0, "comment_count": 0, "unresolved_comment_count": 0,
             "last_comment_updated_at": None, "project": project, "updated_by": questioner, "comment_authors": []})

@@ -54,7 +54,7 @@ function readRecords() {
 // naming its target in the utterance (an error).
 function prepare() {
   execFileSync(binary, ['ingest', 'labelstudio', path.join(source, 'data', 'sample', 'labelstudio-export.json'),
-    '--images', images, '--round', '-o', dataset], { stdio: ['ignore', 'inherit', 'inherit'] });
+    '--images', images, '--clouds', path.join(source, 'data', 'sample', 'scenes'), '--round', '-o', dataset], { stdio: ['ignore', 'inherit', 'inherit'] });
   const records = readRecords();
   check(records.length >= 3, 'the sample ingests into ' + records.length + ' dialogues');
   records[0].regions[records[0].target].category = '';

@@ -22,6 +22,8 @@ namespace {
 using imdial::testing::TempDir;
 namespace fs = std::filesystem;
 
+using imdial::testing::slurp;
+using imdial::testing::spit;
 const fs::path kSource = IMDIAL_SOURCE_DIR;
 const fs::path kData = fs::path(IMDIAL_TEST_DATA) / "labelstudio";
 const fs::path kImages = kSource / "data" / "examples" / "images";
@@ -63,6 +65,10 @@ TEST(LabelStudioMapping, ShippedFileEqualsTheBuiltInDefault) {
   EXPECT_EQ(m->iou_threshold, d.iou_threshold);
   EXPECT_EQ(m->record_id_key, d.record_id_key);
   EXPECT_EQ(m->split_key, d.split_key);
+  EXPECT_EQ(m->cloud_key, d.cloud_key);
+  EXPECT_EQ(m->cloud_format, d.cloud_format);
+  EXPECT_EQ(m->cloud_intrinsics, d.cloud_intrinsics);
+  EXPECT_EQ(m->cloud_depth_scale, d.cloud_depth_scale);
 }
 
 TEST(LabelStudioMapping, ConfigNamesEveryControlAndLabelOfTheMapping) {
@@ -91,6 +97,19 @@ TEST(LabelStudioMapping, BadMappingsGiveOneLineErrors) {
       R"({"imdial_labelstudio_mapping":1,"boxes":{"labels":{"A":"candidate:0"}},"texts":{"u":"utterance"}})", "m.json");
   ASSERT_FALSE(no_target.ok());
   EXPECT_NE(no_target.error().str().find("no label has the role 'target'"), std::string::npos);
+  auto depth = parse_labelstudio_mapping(
+      R"({"imdial_labelstudio_mapping":1,"boxes":{"labels":{"A":"target"}},"texts":{"u":"utterance"},)"
+      R"("cloud":{"data_key":"depth","format":"depth16-png"}})", "m.json");
+  ASSERT_FALSE(depth.ok());
+  EXPECT_EQ(depth.error().str(), "m.json: cloud: depth16-png needs intrinsics and depth_scale");
+  auto camera = parse_labelstudio_mapping(
+      R"({"imdial_labelstudio_mapping":1,"boxes":{"labels":{"A":"target"}},"texts":{"u":"utterance"},)"
+      R"("cloud":{"data_key":"depth","format":"depth16-png","depth_scale":0.001,)"
+      R"("intrinsics":{"fx":615,"fy":615,"cx":320,"cy":240}}})", "m.json");
+  ASSERT_TRUE(camera.ok()) << camera.error().str();
+  EXPECT_EQ(camera->cloud_key, "depth");
+  EXPECT_EQ(camera->cloud_format, CloudFormat::kDepth16Png);
+  EXPECT_EQ(camera->cloud_intrinsics, (Intrinsics{615, 615, 320, 240}));
   auto version = parse_labelstudio_mapping(R"({"imdial_labelstudio_mapping":2})", "m.json");
   ASSERT_FALSE(version.ok());
   EXPECT_NE(version.error().message.find("unsupported mapping version 2"), std::string::npos);
@@ -591,10 +610,13 @@ TEST(LabelStudioTasks, IngestOfTasksReproducesTheDataset) {
   fs::create_directories(tmp / "images");
   fs::copy_file(kImages / "kitchen_0001.png", tmp / "images" / "kitchen_0001.png");
   fs::copy_file(kImages / "desk_0002.png", tmp / "images" / "desk_0002.png");
+  fs::create_directories(tmp / "scenes");
+  spit(tmp / "scenes" / "kitchen_0001.pcd", "not read by ingest");
   std::vector<Record> d;
   for (int i = 0; i < 4; ++i) {
     Record r;
     r.id = "rt-" + std::to_string(i);
+    if (i % 2 == 0) r.cloud = CloudRef{"scenes/kitchen_0001.pcd", CloudFormat::kPcd, std::nullopt, std::nullopt};
     r.split = i % 2 ? Split::kVal : Split::kTrain;
     const std::string name = i % 2 ? "desk_0002.png" : "kitchen_0001.png";
     r.image = {"images/" + name, 640, 480, *sha256_file(tmp / "images" / name)};
@@ -616,12 +638,15 @@ TEST(LabelStudioTasks, IngestOfTasksReproducesTheDataset) {
   t.input = tmp / "d.imdial.jsonl";
   t.output = tmp / "tasks.json";
   t.image_url = "https://cdn.example.org/imdial/";
+  t.cloud_url = "/data/local-files/?d=imdial/scenes/";
   TasksReport tr = labelstudio_tasks(t);
   ASSERT_TRUE(tr.errors.empty()) << tr.errors[0].str();
   EXPECT_EQ(tr.tasks, 4u);
   EXPECT_TRUE(tr.warnings.empty());
+  EXPECT_NE(slurp(t.output).find(R"("cloud":"/data/local-files/?d=imdial/scenes/kitchen_0001.pcd")"), std::string::npos);
 
   IngestOptions o = options_for(t.output, tmp / "images");
+  o.clouds_dir = tmp / "scenes";
   o.output = tmp / "back.imdial.jsonl";
   o.use_predictions = true;
   IngestReport back = ingest_labelstudio(o);
@@ -639,6 +664,15 @@ TEST(LabelStudioTasks, IngestOfTasksReproducesTheDataset) {
     got.source.clear();
     EXPECT_EQ(got, want) << want.id;
   }
+  // A cloud reference that resolves to no file is an error naming the task's field.
+  fs::remove(tmp / "scenes" / "kitchen_0001.pcd");
+  IngestReport lost = ingest_labelstudio(o);
+  ASSERT_FALSE(lost.errors.empty());
+  EXPECT_NE(lost.errors[0].str().find(": data.cloud: point cloud '/data/local-files/?d=imdial/scenes/kitchen_0001.pcd' "
+                                      "not found under --clouds"),
+            std::string::npos)
+      << lost.errors[0].str();
+  spit(tmp / "scenes" / "kitchen_0001.pcd", "not read by ingest");
   // Without --use-predictions the tasks hold nothing to ingest, and say so.
   o.use_predictions = false;
   IngestReport none = ingest_labelstudio(o);

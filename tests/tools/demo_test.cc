@@ -25,6 +25,10 @@ TEST(Demo, TheSamplePipelineRunsAndEachStageOutputHolds) {
   LoadedDataset sample = read_imdial_file(out / "sample.imdial.jsonl");
   ASSERT_TRUE(sample.ok());
   EXPECT_EQ(sample.records.size(), 50u);
+  for (const Record& r : sample.records) {  // each record names its scene's cloud, which exists
+    ASSERT_TRUE(r.cloud.has_value()) << r.id;
+    EXPECT_TRUE(std::filesystem::is_regular_file(resolve_relative(out / "sample.imdial.jsonl", r.cloud->file))) << r.id;
+  }
   // 2. validate: clean.
   EXPECT_NE(testing::slurp(out / "validation.json").find("\"errors\":0"), std::string::npos)
       << testing::slurp(out / "validation.json");
@@ -51,7 +55,16 @@ TEST(Demo, TheSamplePipelineRunsAndEachStageOutputHolds) {
   EXPECT_NE(table.find("| prograsp"), std::string::npos);
   EXPECT_NE(table.find("| silent"), std::string::npos);
   EXPECT_NE(table.find("/" + std::to_string(evaluated) + " "), std::string::npos);
-  // 8. grasp replay over all 30 labelled objects of the 12 scenes.
+  // 8. one grasp per PROGrasp trace, from the record's cloud: a 3D target or a named failure.
+  const auto grasps = testing::lines_of(testing::slurp(out / "grasps.jsonl"));
+  EXPECT_EQ(grasps.size(), evaluated);
+  std::size_t graspable = 0;
+  for (const auto& g : grasps) {
+    EXPECT_NE(g.find("\"failure\":"), std::string::npos) << g;
+    graspable += g.find("\"failure\":\"none\"") != std::string::npos && g.find("\"centroid\":[") != std::string::npos;
+  }
+  EXPECT_GT(graspable, evaluated / 2);
+  // 9. grasp replay over all 30 labelled objects of the 12 scenes.
   EXPECT_NE(testing::slurp(out / "replay-bench.md").find("| **all** | 30 |"), std::string::npos);
 }
 

@@ -61,6 +61,13 @@ struct LabelStudioMapping {
   double iou_threshold = 0.5;                 // matching redrawn stage boxes to R_0 boxes
   std::string record_id_key = "imdial_id";    // task.data key that, when present, names the record
   std::string split_key = "imdial_split";     // task.data key that, when present, gives the split
+  // The record's point cloud (or depth image) of the same view: a task.data key holding a file
+  // reference like the image's ("" = none). One camera per project, so the format and, for
+  // depth16-png, the intrinsics and depth scale are the mapping's, not the task's.
+  std::string cloud_key = "cloud";
+  CloudFormat cloud_format = CloudFormat::kPcd;
+  std::optional<Intrinsics> cloud_intrinsics;
+  std::optional<double> cloud_depth_scale;
 
   const std::vector<BoxRole>* roles_of(std::string_view label) const;
   const TextRole* text_role_of(std::string_view control) const;
@@ -91,6 +98,7 @@ struct IngestOptions {
   std::filesystem::path input;
   std::filesystem::path output;
   std::filesystem::path images_dir;  // required by the command; empty = do not open images
+  std::filesystem::path clouds_dir;  // where data[cloud_key] resolves; empty = images_dir
   std::filesystem::path mapping_file;  // empty = default_labelstudio_mapping()
   std::filesystem::path report_file;   // empty = no report file
   AnnotationChoice annotations = AnnotationChoice::kSingle;
@@ -179,6 +187,7 @@ struct TasksOptions {
   std::filesystem::path input;   // IM-Dial dataset
   std::filesystem::path output;  // tasks.json
   std::string image_url;         // prefix; data.image = prefix + image file name
+  std::string cloud_url;         // prefix of data.cloud (records with a cloud); empty = image_url
   std::filesystem::path mapping_file;
   std::string model_version = "imdial";
   Status check() const;
