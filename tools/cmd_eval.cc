@@ -25,6 +25,8 @@ int run_eval(int argc, char** argv) {
       ->check(CLI::IsMember({"text", "md", "markdown", "csv", "json", "latex", "tex"}));
   app.add_option("--by", o.by, "breakdowns: split,category,method (methods are always separate)")->delimiter(',');
   app.add_option("--method", o.method, "method name for lines without \"method\" (default: the file name)");
+  app.add_option("--labels", o.labels, "one method name per predictions file, replacing the lines' own (e.g. random,top,infogain)")
+      ->delimiter(',');
   app.add_option("--bootstrap", o.bootstrap, "percentile bootstrap intervals with N resamples (0 = off)");
   app.add_option("--seed", o.seed, "bootstrap seed (default 7)");
   app.add_option("--compare", o.compare, "paired comparison A,B (default: the two methods, when there are two)")

@@ -25,6 +25,7 @@ class CannedBackend : public ModuleBackend {
       propose_.scores.push_back(-0.1 * static_cast<double>(i + 1));
     }
   }
+  bool resolves_question_refs() const override { return true; }  // questions are not read
   Result<std::vector<ModuleResult>> call(const Scene&, const std::vector<ModuleCall>& calls) override {
     std::vector<ModuleResult> out(calls.size());
     for (std::size_t i = 0; i < calls.size(); ++i) {

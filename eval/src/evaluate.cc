@@ -172,6 +172,12 @@ Status EvalOptions::check() const {
   if (!compare.empty() && (compare.size() != 2 || compare[0] == compare[1]))
     return make_error("needs two different method names A,B", "--compare");
   if (!(viz_tau > 0 && viz_tau <= 1)) return make_error("must be in (0, 1]", "--viz-tau");
+  if (!labels.empty() && labels.size() != predictions.size())
+    return make_error(std::to_string(labels.size()) + " labels for " + std::to_string(predictions.size()) +
+                          " predictions files (one each)",
+                      "--labels");
+  for (const std::string& l : labels)
+    if (l.empty()) return make_error("a label must not be empty", "--labels");
   return {};
 }
 
@@ -412,8 +418,11 @@ EvalResult run_eval(const EvalOptions& o) {
   }
   std::vector<Prediction> predictions;
   std::vector<Error> malformed;
-  for (const auto& file : o.predictions) {
+  for (std::size_t f = 0; f < o.predictions.size(); ++f) {
+    const auto& file = o.predictions[f];
     LoadedPredictions loaded = read_predictions_file(file, o.method);
+    if (!o.labels.empty())
+      for (Prediction& p : loaded.predictions) p.method = o.labels[f];
     if (predictions.empty()) predictions = std::move(loaded.predictions);
     else std::move(loaded.predictions.begin(), loaded.predictions.end(), std::back_inserter(predictions));
     std::move(loaded.errors.begin(), loaded.errors.end(), std::back_inserter(malformed));

@@ -134,9 +134,13 @@ class BaselineBackend : public ModuleBackend {
  public:
   explicit BaselineBackend(BaselineModel m) : m_(std::move(m)) {}
 
+  bool resolves_question_refs() const override { return true; }
+
   Result<std::vector<ModuleResult>> call(const Scene& scene, const std::vector<ModuleCall>& calls) override {
+    if (auto s = check_calls(calls); !s) return s.error();
     std::vector<ModuleResult> out;
-    for (const ModuleCall& c : calls) {
+    for (std::size_t call_no = 0; call_no < calls.size(); ++call_no) {
+      const ModuleCall& c = calls[call_no];
       ModuleResult r;
       switch (c.kind) {
         case CallKind::kPropose: {
@@ -172,7 +176,7 @@ class BaselineBackend : public ModuleBackend {
         }
         case CallKind::kInterpret: {
           const auto cats = scene_categories(m_, scene);
-          const std::string asked = mentioned_category(c.question, cats);
+          const std::string asked = mentioned_category(question_of(calls, call_no, out), cats);
           std::string named = mentioned_category(c.answer, cats);
           if (named == asked) named.clear();
           const double yes = polarity_yes(m_, c.answer);

@@ -189,25 +189,37 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
         c = argmax(V, allowed);
         break;
       case Strategy::kInfogain: {
+        // A question for every candidate, then A-int on a yes and a no to each. A backend that
+        // resolves question refs gets both in one trip; otherwise the probes wait for the questions.
         ModuleCall ask;
         ask.kind = CallKind::kAsk;
         ask.dialogue = d;
         ask.boxes = R;
-        auto qs = trip({ask});
-        if (!qs) return qs.error();
-        const auto questions = (*qs)[0].questions;
+        const bool chained = modules.resolves_question_refs();
+        std::vector<std::string> questions;
+        if (!chained) {
+          auto qs = trip({ask});
+          if (!qs) return qs.error();
+          questions = (*qs)[0].questions;
+        }
         std::vector<ModuleCall> probes;
+        if (chained) probes.push_back(ask);
         for (std::size_t k = 0; k < R.size(); ++k)
           for (const std::string* a : {&o.probe_yes, &o.probe_no}) {
             ModuleCall p;
             p.kind = CallKind::kInterpret;
             p.boxes = R;
-            p.question = questions[k];
+            if (chained) p.question_from = QuestionRef{0, static_cast<int>(k)};
+            else p.question = questions[k];
             p.answer = *a;
             probes.push_back(std::move(p));
           }
         auto ps = trip(probes);
         if (!ps) return ps.error();
+        if (chained) {
+          questions = (*ps)[0].questions;
+          ps->erase(ps->begin());
+        }
         const auto prior = softmax(V);
         rt.expected_entropy.assign(R.size(), 0);
         for (std::size_t k = 0; k < R.size(); ++k) {

@@ -54,6 +54,31 @@ Status check_result(const ModuleCall& call, const ModuleResult& result, std::str
   return {};
 }
 
+Status check_calls(const std::vector<ModuleCall>& calls) {
+  for (std::size_t i = 0; i < calls.size(); ++i) {
+    const auto& ref = calls[i].question_from;
+    if (!ref) continue;
+    const std::string field = "calls[" + std::to_string(i) + "].question_from";
+    if (calls[i].kind != CallKind::kInterpret) return make_error("only an interpret call takes its question from an ask call", field);
+    if (ref->call < 0 || static_cast<std::size_t>(ref->call) >= i)
+      return make_error("call " + std::to_string(ref->call) + " is not an earlier call of this batch", field);
+    const ModuleCall& ask = calls[static_cast<std::size_t>(ref->call)];
+    if (ask.kind != CallKind::kAsk)
+      return make_error("call " + std::to_string(ref->call) + " is " + std::string(to_string(ask.kind)) + ", not ask", field);
+    if (ref->box < 0 || static_cast<std::size_t>(ref->box) >= ask.boxes.size())
+      return make_error("box " + std::to_string(ref->box) + " is not one of the " + std::to_string(ask.boxes.size()) +
+                            " boxes of call " + std::to_string(ref->call),
+                        field);
+  }
+  return {};
+}
+
+const std::string& question_of(const std::vector<ModuleCall>& calls, std::size_t i, const std::vector<ModuleResult>& done) {
+  const ModuleCall& c = calls[i];
+  if (!c.question_from) return c.question;
+  return done[static_cast<std::size_t>(c.question_from->call)].questions[static_cast<std::size_t>(c.question_from->box)];
+}
+
 Result<std::unique_ptr<ModuleBackend>> open_backend(std::string_view spec, const BackendOptions& options) {
   const auto colon = spec.find(':');
   const std::string kind(spec.substr(0, colon));

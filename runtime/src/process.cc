@@ -77,6 +77,10 @@ class ProcessBackend : public ModuleBackend {
     const auto score = o.opt_string("score").value_or("mean-logprob");
     auto modules = o.array("modules").strings();
     name_ = o.opt_string("name").value_or("");
+    if (o.has("features")) {
+      const auto features = o.array("features").strings();
+      question_refs_ = std::find(features.begin(), features.end(), "question_from") != features.end();
+    }
     if (r.failed()) return fail("bad handshake answer: " + r.error().str());
     if (hello != kProtocolName) return fail("the handshake answer is not '" + std::string(kProtocolName) + "' but '" + hello + "'");
     if (version != kProtocolVersion)
@@ -89,8 +93,14 @@ class ProcessBackend : public ModuleBackend {
     return {};
   }
 
+  bool resolves_question_refs() const override { return question_refs_; }
+
   Result<std::vector<ModuleResult>> call(const Scene& scene, const std::vector<ModuleCall>& calls) override {
     if (pid_ <= 0) return fail("the module process is not running");
+    if (auto s = check_calls(calls); !s) return s.error();
+    if (!question_refs_)
+      for (const ModuleCall& c : calls)
+        if (c.question_from) return fail("the module process does not serve question_from (not in its handshake features)");
     const std::int64_t id = ++next_id_;
     JsonWriter w;
     w.begin_object().key("id").value(id);
@@ -239,6 +249,7 @@ class ProcessBackend : public ModuleBackend {
   std::string buffer_;
   std::string name_;
   bool sum_scores_ = false;
+  bool question_refs_ = false;  // the handshake listed the feature "question_from"
   std::int64_t next_id_ = 0;
   std::optional<int> exited_status_;
   simdjson::dom::parser parser_;

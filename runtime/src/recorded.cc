@@ -29,7 +29,14 @@ std::string calls_json(const std::vector<ModuleCall>& calls) {
 class ReplayBackend : public ModuleBackend {
  public:
   ReplayBackend(std::string file, std::map<std::string, std::vector<Trip>> trips)
-      : file_(std::move(file)), trips_by_id_(std::move(trips)) {}
+      : file_(std::move(file)), trips_by_id_(std::move(trips)) {
+    // The recorded run's backend resolved question refs exactly when it was sent some; the replay
+    // says the same, so the runtime makes the same requests.
+    for (const auto& [id, list] : trips_by_id_)
+      for (const Trip& t : list)
+        for (const ModuleCall& c : t.calls) question_refs_ = question_refs_ || c.question_from.has_value();
+  }
+  bool resolves_question_refs() const override { return question_refs_; }
 
   Result<std::vector<ModuleResult>> call(const Scene& scene, const std::vector<ModuleCall>& calls) override {
     auto it = trips_by_id_.find(scene.id);
@@ -55,6 +62,7 @@ class ReplayBackend : public ModuleBackend {
   std::string file_;
   std::map<std::string, std::vector<Trip>> trips_by_id_;
   std::map<std::string, std::size_t> next_;
+  bool question_refs_ = false;
 };
 
 }  // namespace

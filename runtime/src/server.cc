@@ -45,7 +45,10 @@ Status serve_modules(ModuleBackend& backend, std::istream& in, std::ostream& out
       JsonWriter w;
       w.begin_object().key("hello").value(kProtocolName).key("protocol").value(kProtocolVersion);
       w.key("modules").begin_array().value("vg").value("qgen").value("aint").end_array();
-      w.key("score").value("mean-logprob").key("name").value(info.name).end_object();
+      w.key("score").value("mean-logprob").key("name").value(info.name);
+      w.key("features").begin_array();
+      if (backend.resolves_question_refs()) w.value("question_from");
+      w.end_array().end_object();
       if (version != kProtocolVersion) {
         if (auto s = error_reply(std::nullopt, "protocol " + std::to_string(version) + " not supported (this server speaks " +
                                                    std::to_string(kProtocolVersion) + ")");
@@ -69,6 +72,16 @@ Status serve_modules(ModuleBackend& backend, std::istream& in, std::ostream& out
     if (auto c = o.get("calls")) calls = wire::read_calls(r, *c, "calls");
     else o.required("calls");
     o.no_other_keys();
+    if (r.failed()) {
+      if (auto s = error_reply(id, r.error().str()); !s) return s;
+      continue;
+    }
+    if (!backend.resolves_question_refs())
+      for (const ModuleCall& c : calls)
+        if (c.question_from) {
+          r.fail("calls", "question_from is not served here (the handshake lists no such feature)");
+          break;
+        }
     if (r.failed()) {
       if (auto s = error_reply(id, r.error().str()); !s) return s;
       continue;

@@ -26,7 +26,13 @@ void write_calls(JsonWriter& w, const std::vector<ModuleCall>& calls) {
     w.begin_object().key("method").value(to_string(c.kind));
     if (c.kind != CallKind::kInterpret) write_dialogue(w.key("dialogue"), c.dialogue);
     if (c.kind != CallKind::kPropose) write_boxes(w.key("boxes"), c.boxes);
-    if (c.kind == CallKind::kInterpret) w.key("question").value(c.question).key("answer").value(c.answer);
+    if (c.kind == CallKind::kInterpret) {
+      if (c.question_from)
+        w.key("question_from").begin_object().key("call").value(c.question_from->call).key("box").value(c.question_from->box).end_object();
+      else
+        w.key("question").value(c.question);
+      w.key("answer").value(c.answer);
+    }
     w.end_object();
   }
   w.end_array();
@@ -125,12 +131,21 @@ std::vector<ModuleCall> read_calls(FieldReader& r, element e, const std::string&
     if (call.kind != CallKind::kInterpret) call.dialogue = read_dialogue(r, o);
     if (call.kind != CallKind::kPropose) call.boxes = read_boxes(r, o, "boxes");
     if (call.kind == CallKind::kInterpret) {
-      call.question = o.string("question");
+      if (auto ref = o.get("question_from")) {
+        JsonObject q = r.object(*ref, o.path_of("question_from"));
+        auto index = [](std::int64_t v) { return v < 0 || v > (1 << 30) ? -1 : static_cast<int>(v); };  // out of range: -1
+        call.question_from = QuestionRef{index(q.integer("call")), index(q.integer("box"))};
+        q.no_other_keys();
+      } else {
+        call.question = o.string("question");
+      }
       call.answer = o.string("answer");
     }
     o.no_other_keys();
     calls.push_back(std::move(call));
   }
+  if (!r.failed())
+    if (auto s = check_calls(calls); !s) r.fail(path + s.error().field.substr(std::string_view("calls").size()), s.error().message);
   return calls;
 }
 

@@ -94,6 +94,31 @@ TEST_F(EvalCli, LenientCountsMalformedAsMissing) {
   EXPECT_NE(r.err.find(":2: box:"), std::string::npos) << r.err;
 }
 
+TEST_F(EvalCli, LabelsNameEachFileSoRunsOfOneMethodCompare) {
+  // Two runs whose lines both say "prograsp" (e.g. two strategies): without labels the second run's
+  // ids are duplicates; with labels they are two methods, compared pairwise.
+  std::string a, b;
+  for (int i = 0; i < 4; ++i) {
+    const std::string id = "\"id\":\"val-" + std::to_string(i) + "\",\"method\":\"prograsp\"";
+    a += "{" + id + ",\"box\":[100,100,200,200]}\n";
+    b += "{" + id + ",\"box\":" + (i < 2 ? "[100,100,200,200]" : "[0,0,10,10]") + "}\n";
+  }
+  write_text(dir / "top.jsonl", a);
+  write_text(dir / "random.jsonl", b);
+  const std::string files = (dir / "top.jsonl").string() + " " + (dir / "random.jsonl").string();
+  Outcome dup = run(dir, "eval " + files + " --dataset " + dataset);
+  EXPECT_EQ(dup.code, 2);
+  EXPECT_NE(dup.err.find("second prediction for 'val-0' of method 'prograsp'"), std::string::npos) << dup.err;
+  Outcome r = run(dir, "eval " + files + " --dataset " + dataset + " --labels top,random --format md");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| top "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| random "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("top vs random"), std::string::npos) << r.out;
+  Outcome wrong = run(dir, "eval " + files + " --dataset " + dataset + " --labels top");
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_NE(wrong.err.find("--labels: 1 labels for 2 predictions files (one each)"), std::string::npos) << wrong.err;
+}
+
 TEST_F(EvalCli, UsageErrors) {
   Outcome r = run(dir, "eval --dataset " + dataset);
   EXPECT_EQ(r.code, 2);

@@ -153,10 +153,46 @@ TEST(Dialogue, ModulesSeeTheRightDialogueAndTripsAreBatched) {
   EXPECT_EQ(s[2][1].answer, t.rounds[0].answer);
   EXPECT_EQ(s[2][2].kind, CallKind::kPropose);
   EXPECT_EQ(s[6].size(), 2u);                              // last round: no proposal
-  Fixture g;
+  // infogain asks about every candidate and probes a yes and a no to each: 3T + 1 trips, or 2T + 1
+  // with a backend that resolves question refs (ask and probes in one trip), with the same choices.
+  Fixture g, h;
   DialogueOptions o = with(Method::kPrograsp, 3);
   o.strategy = Strategy::kInfogain;
-  EXPECT_EQ(g.run(o).trips, 10u);  // 3T + 1
+  Trace apart = g.run(o);
+  EXPECT_EQ(apart.trips, 10u);
+  h.backend.question_refs = true;
+  Trace chained = h.run(o);
+  EXPECT_EQ(chained.trips, 7u);
+  ASSERT_EQ(h.backend.seen.size(), 7u);
+  const auto& probe = h.backend.seen[1];  // round 1: ask(R) then 2 probes per candidate
+  ASSERT_EQ(probe.size(), 1 + 2 * 3u);
+  EXPECT_EQ(probe[0].kind, CallKind::kAsk);
+  EXPECT_EQ(probe[0].boxes.size(), 3u);
+  EXPECT_EQ(probe[3].question_from, (QuestionRef{0, 1}));
+  EXPECT_EQ(probe[3].answer, o.probe_yes);
+  EXPECT_EQ(probe[4].answer, o.probe_no);
+  apart.trips = chained.trips;
+  EXPECT_EQ(format_trace(apart), format_trace(chained));
+}
+
+TEST(Dialogue, BadQuestionRefsAreRefusedNamingTheCall) {
+  ModuleCall ask, probe;
+  ask.kind = CallKind::kAsk;
+  ask.boxes = {kA, kB};
+  probe.kind = CallKind::kInterpret;
+  probe.boxes = {kA, kB};
+  probe.question_from = QuestionRef{0, 2};
+  auto s = check_calls({ask, probe});
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().str(), "calls[1].question_from: box 2 is not one of the 2 boxes of call 0");
+  probe.question_from = QuestionRef{1, 0};
+  EXPECT_EQ(check_calls({ask, probe}).error().str(), "calls[1].question_from: call 1 is not an earlier call of this batch");
+  probe.question_from = QuestionRef{0, 0};
+  EXPECT_EQ(check_calls({probe, probe}).error().str(), "calls[0].question_from: call 0 is not an earlier call of this batch");
+  ModuleCall score = ask;
+  score.kind = CallKind::kScore;
+  EXPECT_EQ(check_calls({score, probe}).error().str(), "calls[1].question_from: call 0 is score, not ask");
+  EXPECT_TRUE(check_calls({ask, probe}).ok());
 }
 
 TEST(Dialogue, RandomIsSeededAndUniformTopAsksTheBestUnaskedCandidate) {

@@ -31,10 +31,17 @@ class ScriptedBackend : public ModuleBackend {
  public:
   std::function<ModuleResult(const ModuleCall&)> answer;
   std::vector<std::vector<ModuleCall>> seen;
+  bool question_refs = false;  // what resolves_question_refs() says
+  bool resolves_question_refs() const override { return question_refs; }
   Result<std::vector<ModuleResult>> call(const Scene&, const std::vector<ModuleCall>& calls) override {
+    if (auto s = check_calls(calls); !s) return s.error();
     seen.push_back(calls);
     std::vector<ModuleResult> out;
-    for (const auto& c : calls) out.push_back(answer(c));
+    for (std::size_t i = 0; i < calls.size(); ++i) {
+      ModuleCall c = calls[i];
+      c.question = question_of(calls, i, out);
+      out.push_back(answer(c));
+    }
     ++trips_;
     return out;
   }

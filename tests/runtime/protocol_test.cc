@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "fixtures.h"
+#include "support/test_support.h"
 #include "imdial/runtime/dialogue.h"
 #include "imdial/runtime/protocol.h"
 
@@ -69,7 +70,39 @@ TEST(Protocol, ModuleServerChildAnswersExactlyAsTheInProcessBaseline) {
     auto y = run_dialogue(r, scene_of(r), **child2, user.get(), o);
     ASSERT_TRUE(x.ok() && y.ok());
     EXPECT_EQ(format_trace(*x), format_trace(*y));
+    EXPECT_EQ(y->trips, 2u * o.rounds + 1);  // the server resolves question refs: ask + probes in one trip
   }
+}
+
+TEST(Protocol, QuestionRefsAreServedOnlyWhereTheHandshakeListsThem) {
+  auto backend = make_baseline_backend(*train_baseline(make_synthetic_dataset({})));
+  const std::string ask = R"({"method":"ask","dialogue":{"utterance":"u","turns":[]},"boxes":[[0,0,1,1],[2,2,3,3]]})";
+  std::istringstream in(
+      "{\"hello\":\"imdial-modules\",\"protocol\":1}\n"
+      R"({"id":1,"record":"r","calls":[)" + ask + R"(,{"method":"interpret","boxes":[[0,0,1,1]],"question_from":{"call":0,"box":1},"answer":"yes"}]})" "\n"
+      R"({"id":2,"record":"r","calls":[)" + ask + R"(,{"method":"interpret","boxes":[[0,0,1,1]],"question_from":{"call":0,"box":2},"answer":"yes"}]})" "\n");
+  std::ostringstream out;
+  ASSERT_TRUE(serve_modules(*backend, in, out).ok());
+  const auto l = imdial::testing::lines_of(out.str());
+  ASSERT_EQ(l.size(), 3u) << out.str();
+  EXPECT_NE(l[0].find("\"features\":[\"question_from\"]"), std::string::npos) << l[0];
+  EXPECT_EQ(l[1].rfind("{\"id\":1,\"results\":[{\"questions\":[", 0), 0u) << l[1];
+  EXPECT_NE(l[2].find("calls[1].question_from: box 2 is not one of the 2 boxes of call 0"), std::string::npos) << l[2];
+
+  // A child whose handshake has no such feature is never sent a question ref.
+  auto plain = open_backend("process:read l; echo '" + kHello + "'; cat");
+  ASSERT_TRUE(plain.ok()) << plain.error().str();
+  EXPECT_FALSE((*plain)->resolves_question_refs());
+  ModuleCall a, p;
+  a.kind = CallKind::kAsk;
+  a.boxes = {{0, 0, 1, 1}};
+  p.kind = CallKind::kInterpret;
+  p.boxes = a.boxes;
+  p.question_from = QuestionRef{0, 0};
+  auto refused = (*plain)->call(Scene{}, {a, p});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().str().find("does not serve question_from"), std::string::npos) << refused.error().str();
+  EXPECT_TRUE((*plain)->close().ok());
 }
 
 struct Failure {

@@ -35,6 +35,9 @@ struct EvalOptions {
   // always reported separately, so "method" adds nothing).
   std::vector<std::string> by;
   std::string method;            // method name for lines without one (default: the file name)
+  // One name per predictions file, given to every line of that file in place of its "method"
+  // (e.g. three PROGrasp runs with different strategies); empty = keep the lines' names.
+  std::vector<std::string> labels;
   int bootstrap = 0;             // resamples for percentile intervals; 0 = off
   std::uint64_t seed = 7;
   std::vector<std::string> compare;  // {A, B}; empty = the two methods when there are exactly two

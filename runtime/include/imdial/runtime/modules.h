@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -54,12 +55,22 @@ enum class CallKind { kPropose, kScore, kAsk, kInterpret };
 std::string_view to_string(CallKind kind);
 Result<CallKind> parse_call_kind(std::string_view text);
 
+// "The question that ask call `call` of this batch generated for its box `box`": lets an interpret
+// call depend on an ask call in the same round trip, so that infogain asks about every candidate
+// and probes every answer in one trip (runtime/PROTOCOL.md, feature "question_from").
+struct QuestionRef {
+  int call = 0;
+  int box = 0;
+  friend bool operator==(const QuestionRef&, const QuestionRef&) = default;
+};
+
 struct ModuleCall {
   CallKind kind = CallKind::kPropose;
   Dialogue dialogue;      // propose, score, ask
   std::vector<Box> boxes;  // score, ask, interpret
-  std::string question;    // interpret
+  std::string question;    // interpret (unless question_from)
   std::string answer;      // interpret
+  std::optional<QuestionRef> question_from;  // interpret: the question comes from an earlier ask call
 };
 
 struct ModuleResult {
@@ -70,12 +81,20 @@ struct ModuleResult {
 
 // The shape a result must have for its call (one score per box, ...). `where` prefixes the message.
 Status check_result(const ModuleCall& call, const ModuleResult& result, std::string_view where);
+// A batch's references: every question_from is on an interpret call and names an earlier ask call
+// and one of its boxes. The field names the call ("calls[3].question_from").
+Status check_calls(const std::vector<ModuleCall>& calls);
+// The question interpret call `i` asks, given the results of calls [0, i) (check_calls holds).
+const std::string& question_of(const std::vector<ModuleCall>& calls, std::size_t i, const std::vector<ModuleResult>& done);
 
 class ModuleBackend {
  public:
   virtual ~ModuleBackend() = default;
   // One round trip: answers every call, in order. Errors name the record (scene.id).
   virtual Result<std::vector<ModuleResult>> call(const Scene& scene, const std::vector<ModuleCall>& calls) = 0;
+  // True when the backend answers interpret calls whose question_from names an ask call of the same
+  // batch. The runtime sends such calls only to backends that say so.
+  virtual bool resolves_question_refs() const { return false; }
   // Ends the backend (a child process is shut down cleanly). Idempotent.
   virtual Status close() { return {}; }
   // Round trips so far.
@@ -100,6 +119,7 @@ class RecordingBackend : public ModuleBackend {
   explicit RecordingBackend(std::unique_ptr<ModuleBackend> inner) : inner_(std::move(inner)) {}
   Result<std::vector<ModuleResult>> call(const Scene& scene, const std::vector<ModuleCall>& calls) override;
   Status close() override { return inner_->close(); }
+  bool resolves_question_refs() const override { return inner_->resolves_question_refs(); }
   Status save(const std::filesystem::path& file) const;
 
  private:
