@@ -1,6 +1,7 @@
 #include "imdial/runtime/users.h"
 
 #include <array>
+#include <cmath>
 #include <istream>
 #include <ostream>
 
@@ -69,7 +70,9 @@ class TerminalUser : public User {
   Result<std::string> answer(const Record& record, int round, const Box& asked, const std::string& q) override {
     if (round == 1) out_ << "\n[" << record.id << "] you said: \"" << record.utterance << "\"\n";
     while (true) {
-      out_ << "robot (round " << round << ", region " << to_string(asked) << "): " << q << "\nyou: " << std::flush;
+      // Whole pixels for a person to read (ingested boxes carry percent-conversion noise).
+      const Box shown{std::round(asked.x1), std::round(asked.y1), std::round(asked.x2), std::round(asked.y2)};
+      out_ << "robot (round " << round << ", region " << to_string(shown) << "): " << q << "\nyou: " << std::flush;
       std::string line;
       if (!std::getline(in_, line)) return make_error("no answer (end of input)", "record " + record.id);
       while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
