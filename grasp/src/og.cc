@@ -241,6 +241,24 @@ OgResult run_og(const OrganizedCloud& cloud, const Box& box, const OgParams& prm
   return r;
 }
 
+// The first steps of both pipelines: the box's pixels, then its valid points. False (with r's
+// failure set) when the box misses the image or holds no valid depth.
+static bool valid_points_in_box(const OrganizedCloud& cloud, const Box& box, OgResult& r, PixelRect& rect, BoxPoints& bp) {
+  rect = pixel_rect(box, cloud.width, cloud.height);
+  r.box_pixels = rect.area();
+  if (rect.empty()) {
+    r = fail(r, Failure::kEmptyBox, "the box " + to_string(box) + " does not overlap the image");
+    return false;
+  }
+  bp = collect(cloud, rect);
+  r.valid_points = bp.point.size();
+  if (bp.point.empty()) {
+    r = fail(r, Failure::kNoValidPoints, "no valid depth in the box");
+    return false;
+  }
+  return true;
+}
+
 OgResult run_og(const OrganizedCloud& cloud, const Box& box, const Plane& table, const OgParams& prm) {
   const auto t0 = Clock::now();
   OgResult r;
@@ -249,12 +267,9 @@ OgResult run_og(const OrganizedCloud& cloud, const Box& box, const Plane& table,
     x.time_ms = ms_since(t0);
     return x;
   };
-  const PixelRect rect = pixel_rect(box, cloud.width, cloud.height);
-  r.box_pixels = rect.area();
-  if (rect.empty()) return done(fail(r, Failure::kEmptyBox, "the box " + to_string(box) + " does not overlap the image"));
-  BoxPoints bp = collect(cloud, rect);
-  r.valid_points = bp.point.size();
-  if (bp.point.empty()) return done(fail(r, Failure::kNoValidPoints, "no valid depth in the box"));
+  PixelRect rect;
+  BoxPoints bp;
+  if (!valid_points_in_box(cloud, box, r, rect, bp)) return done(r);
 
   // Remove the table (and anything below it).
   BoxPoints above;
@@ -408,12 +423,9 @@ OgResult run_paper_rule(const OrganizedCloud& cloud, const Box& box, const Paper
     x.time_ms = ms_since(t0);
     return x;
   };
-  const PixelRect rect = pixel_rect(box, cloud.width, cloud.height);
-  r.box_pixels = rect.area();
-  if (rect.empty()) return done(fail(r, Failure::kEmptyBox, "the box " + to_string(box) + " does not overlap the image"));
-  BoxPoints bp = collect(cloud, rect);
-  r.valid_points = bp.point.size();
-  if (bp.point.empty()) return done(fail(r, Failure::kNoValidPoints, "no valid depth in the box"));
+  PixelRect rect;
+  BoxPoints bp;
+  if (!valid_points_in_box(cloud, box, r, rect, bp)) return done(r);
   auto pts = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   pts->reserve(bp.point.size());
   for (const auto& p : bp.point) pts->push_back({float(p.x()), float(p.y()), float(p.z())});
