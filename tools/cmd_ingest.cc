@@ -41,6 +41,7 @@ int run_ingest(int argc, char** argv) {
   if (!s) return report_error(make_error(s.error().message, "--split"));
   opt.split = *s;
 
+  opt.keep_records = false;  // stream to the output: memory stays flat however large the export
   converters::IngestReport report = converters::ingest_labelstudio(opt);
   std::cerr << "imdial: " << report.summary() << '\n';
   if (!report.errors.empty()) return report_errors(report.errors);

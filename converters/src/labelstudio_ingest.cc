@@ -103,6 +103,9 @@ std::string type_of(element e) { return std::string(json_type_name(e)); }
 
 class Ingester {
  public:
+  // Records go to `sink` as they are made (the caller commits it only when there are no errors).
+  void set_sink(AtomicFile* sink) { sink_ = sink; }
+
   Ingester(const IngestOptions& opt, const LabelStudioMapping& map, std::string file, IngestReport& rep)
       : opt_(opt), map_(map), file_(std::move(file)), rep_(rep) {
     if (!opt_.output.empty()) out_dir_ = std::filesystem::absolute(opt_.output).parent_path();
@@ -1058,7 +1061,9 @@ class Ingester {
                           "' (a task id twice, e.g. one JSON_MIN record per annotation: use --annotations each)");
       return;
     }
-    rep_.dataset.push_back(std::move(*out.record));
+    ++rep_.records;
+    if (sink_ && rep_.errors.empty()) sink_->stream() << format_imdial_record(*out.record) << '\n';
+    if (opt_.keep_records) rep_.dataset.push_back(std::move(*out.record));
   }
 
   const IngestOptions& opt_;
@@ -1069,6 +1074,7 @@ class Ingester {
   std::unordered_map<std::string, ImageInfo> images_;  // by resolved path: each image opened once
   std::unordered_map<std::string, ResolvedImage> refs_;  // by reference
   std::unordered_set<std::string> ids_;
+  AtomicFile* sink_ = nullptr;
   bool json_min_seen_ = false;
   std::string task_id_, ann_id_;  // for listing skipped unknown controls
 };
@@ -1078,8 +1084,11 @@ Result<LabelStudioMapping> load_mapping(const IngestOptions& opt) {
   return read_labelstudio_mapping(opt.mapping_file);
 }
 
+// Reads every task from `source`. With `sink`, opens it after the options and the mapping check
+// out and streams the records into it; the caller commits or drops it.
 IngestReport run(const IngestOptions& options, std::string_view file,
-                 const std::function<Status(const std::function<bool(const ls::TaskText&)>&)>& source) {
+                 const std::function<Status(const std::function<bool(const ls::TaskText&)>&)>& source,
+                 AtomicFile* sink = nullptr) {
   IngestReport rep;
   if (auto s = options.check(); !s) {
     rep.errors.push_back(s.error());
@@ -1090,7 +1099,14 @@ IngestReport run(const IngestOptions& options, std::string_view file,
     rep.errors.push_back(mapping.error());
     return rep;
   }
+  if (sink) {
+    if (auto s = sink->open(options.output); !s) {
+      rep.errors.push_back(s.error());
+      return rep;
+    }
+  }
   Ingester ing(options, *mapping, std::string(file), rep);
+  ing.set_sink(sink);
   ls::TaskParser parser;
   Status st = source([&](const ls::TaskText& t) {
     auto root = parser.parse(t, file);
@@ -1101,7 +1117,6 @@ IngestReport run(const IngestOptions& options, std::string_view file,
     return ing.task(*root, t);
   });
   if (!st) rep.errors.push_back(st.error());
-  rep.records = rep.dataset.size();
   if (rep.json_min)
     rep.warnings["JSON_MIN export: region ids, relations and per-region links are not in this format"] = 1;
   return rep;
@@ -1119,11 +1134,15 @@ IngestReport ingest_labelstudio_text(std::string_view text, std::string_view fil
 IngestReport ingest_labelstudio(const IngestOptions& options) {
   std::uint64_t bytes = 0;
   const std::string file = options.input.string();
-  IngestReport rep =
-      run(options, file, [&](const auto& each) { return ls::for_each_task_in_file(options.input, each, &bytes); });
+  AtomicFile out;
+  IngestReport rep = run(
+      options, file, [&](const auto& each) { return ls::for_each_task_in_file(options.input, each, &bytes); },
+      options.output.empty() ? nullptr : &out);
   rep.bytes = bytes;
   if (rep.errors.empty() && !options.output.empty()) {
-    if (auto s = write_imdial_file(options.output, rep.dataset); !s) rep.errors.push_back(s.error());
+    if (auto s = out.commit(); !s) rep.errors.push_back(s.error());
+  } else {
+    out.abort();  // nothing is written when there are errors
   }
   if (!options.report_file.empty()) {
     if (auto s = write_file_atomically(options.report_file, rep.to_json() + "\n"); !s) rep.errors.push_back(s.error());

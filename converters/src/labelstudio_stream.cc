@@ -81,6 +81,15 @@ struct ElementScanner {
   }
 };
 
+// A byte for a message: 'c' when printable ASCII, else its hex value (the message stays one line
+// of valid UTF-8 whatever the file holds).
+std::string shown(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  if (u > 0x20 && u < 0x7F) return std::string("'") + c + "'";
+  static constexpr char kHex[] = "0123456789abcdef";
+  return std::string("byte 0x") + kHex[u >> 4] + kHex[u & 0xF];
+}
+
 Error at(std::string_view file, std::uint64_t offset, std::string message) {
   Error e = make_error(std::move(message));
   e.file = std::string(file);
@@ -142,7 +151,7 @@ class RootSplitter {
           } else if (c == '{') {
             start_element(i);
           } else {
-            return at(file_, base + i, std::string("expected '[' (a task array) or '{' (one task), got '") + c + "'");
+            return at(file_, base + i, "expected '[' (a task array) or '{' (one task), got " + shown(c));
           }
           break;
         case State::kFirstElement:
@@ -152,12 +161,12 @@ class RootSplitter {
           } else if (c == '{') {
             start_element(i);
           } else {
-            return at(file_, base + i, std::string("expected a task object '{', got '") + c + "'");
+            return at(file_, base + i, "expected a task object '{', got " + shown(c));
           }
           break;
         case State::kNextElement:
           if (c == '{') start_element(i);
-          else return at(file_, base + i, std::string("expected a task object '{' after ',', got '") + c + "'");
+          else return at(file_, base + i, "expected a task object '{' after ',', got " + shown(c));
           break;
         case State::kAfterElement:
           if (c == ',') {
@@ -168,7 +177,7 @@ class RootSplitter {
             ++i;
           } else {
             return at(file_, base + i, std::string("expected ',' or ']' after task ") + std::to_string(index_ - 1) +
-                                           ", got '" + c + "'");
+                                           ", got " + shown(c));
           }
           break;
         case State::kAfterRoot:

@@ -219,6 +219,41 @@ TEST(LabelStudioIngest, RealisticExportIngestsEveryCase) {
   EXPECT_NE(report->find(R"({"task":"23","annotation":"63","reason":"incomplete: round 1)"), std::string::npos);
 }
 
+TEST(LabelStudioIngest, StreamedOutputEqualsTheKeptRecordsAndErrorsWriteNothing) {
+  TempDir tmp;
+  IngestOptions kept = options_for(kData / "imdial-export.json");
+  kept.output = tmp / "kept.imdial.jsonl";
+  IngestReport a = ingest_labelstudio(kept);
+  ASSERT_TRUE(a.errors.empty()) << a.errors[0].str();
+  IngestOptions streamed = kept;
+  streamed.output = tmp / "streamed.imdial.jsonl";
+  streamed.keep_records = false;
+  IngestReport b = ingest_labelstudio(streamed);
+  ASSERT_TRUE(b.errors.empty()) << b.errors[0].str();
+  EXPECT_EQ(b.records, a.records);
+  EXPECT_TRUE(b.dataset.empty());
+  std::stringstream want;
+  write_imdial(want, a.dataset);
+  EXPECT_EQ(slurp(streamed.output), want.str());
+  EXPECT_EQ(slurp(streamed.output), slurp(kept.output));
+  // A task that fails after records were streamed: no output, no temporary left beside it.
+  std::string text = slurp(kData / "imdial-export.json");
+  const auto last = text.rfind(']');
+  ASSERT_NE(last, std::string::npos);
+  text.replace(last, 1, R"(,{"id":999,"data":{"image":"missing.png"},"annotations":[{"id":1,"result":[)"
+               R"({"id":"r","from_name":"utterance","to_name":"scene","type":"textarea","value":{"text":["I am thirsty"]}}]}]}])");
+  spit(tmp / "broken.json", text);
+  IngestOptions broken = streamed;
+  broken.input = tmp / "broken.json";
+  broken.output = tmp / "broken.imdial.jsonl";
+  IngestReport c = ingest_labelstudio(broken);
+  ASSERT_FALSE(c.errors.empty());
+  EXPECT_NE(c.errors[0].str().find("task 999"), std::string::npos) << c.errors[0].str();
+  EXPECT_FALSE(fs::exists(broken.output));
+  for (const auto& e : fs::directory_iterator(tmp.path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+}
+
 TEST(LabelStudioIngest, JsonMinAndDictRootAndNoImagesFolder) {
   IngestOptions o = options_for(kData / "imdial-export.min.json");
   auto text = read_file(o.input);

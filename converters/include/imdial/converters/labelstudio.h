@@ -107,6 +107,9 @@ struct IngestOptions {
   bool round_pixels = false;     // round box corners to integers (off: exact percent -> pixel)
   Split split = Split::kUnassigned;  // for tasks whose data has no split key
   std::size_t max_errors = 20;       // errors collected before giving up
+  // Also return the records in IngestReport::dataset. The command turns this off: the records then
+  // stream to the output's temporary file, so memory does not grow with the export.
+  bool keep_records = true;
   Status check() const;
 };
 
@@ -122,7 +125,7 @@ struct IngestReport {
   std::size_t records = 0;
   std::size_t bytes = 0;
   bool json_min = false;
-  std::vector<Record> dataset;           // what was (or would be) written
+  std::vector<Record> dataset;           // what was (or would be) written, with keep_records
   std::vector<SkippedItem> skipped;      // every skipped task, annotation or region
   std::map<std::string, std::size_t> warnings;  // repaired defects, counted by kind
   std::vector<std::string> warning_details;     // the first few, "task 17: ..."
