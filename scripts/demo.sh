@@ -33,19 +33,21 @@ stage "5. train the baseline modules on train, report val -> $out/baseline.json"
   -o "$out/baseline.json"
 
 stage "6. run PROGrasp and SilentGrasp with the oracle user (T=3, lambda=0.9, seed 7) -> $out/traces-*.jsonl"
-cat "$out/splits/val.imdial.jsonl" "$out/splits/test-unseen.imdial.jsonl" > "$out/eval-set.imdial.jsonl"
+# Beside the split files: their image and cloud paths are relative to that folder.
+eval_set="$out/splits/val+test-unseen.imdial.jsonl"
+cat "$out/splits/val.imdial.jsonl" "$out/splits/test-unseen.imdial.jsonl" > "$eval_set"
 for method in prograsp silent; do
-  "$imdial" run "$out/eval-set.imdial.jsonl" --modules "baseline:$out/baseline.json" --user oracle \
+  "$imdial" run "$eval_set" --modules "baseline:$out/baseline.json" --user oracle \
     --method "$method" -o "$out/traces-$method.jsonl"
 done
 
 stage "7. evaluation table (Acc@0.5/0.9 with 95% intervals, upper bound, interactions) -> $out/eval.md"
-"$imdial" eval "$out/traces-prograsp.jsonl" "$out/traces-silent.jsonl" --dataset "$out/eval-set.imdial.jsonl" \
+"$imdial" eval "$out/traces-prograsp.jsonl" "$out/traces-silent.jsonl" --dataset "$eval_set" \
   --by split --format md -o "$out/eval.md"
 cat "$out/eval.md"
 
 stage "8. grasp the objects PROGrasp chose: OG on each record's point cloud -> $out/grasps.jsonl"
-"$imdial" replay "$out/traces-prograsp.jsonl" --dataset "$out/eval-set.imdial.jsonl" -o "$out/grasps.jsonl"
+"$imdial" replay "$out/traces-prograsp.jsonl" --dataset "$eval_set" -o "$out/grasps.jsonl"
 
 stage "9. grasp replay on the scenes' labelled clouds: paper's rule vs full pipeline -> $out/replay-bench.md"
 "$imdial" replay-bench "$sample/scenes" > "$out/replay-bench.md"
