@@ -78,9 +78,14 @@ void settle_boxes(Record& edited, const Record& original) {
   }
 }
 
+// FIELD: MESSAGE without the location, folded to one line as Error::str() folds it (messages
+// quote the result's own text, which may hold line breaks).
 std::string one_line(const Error& e) {
-  std::string s = e.field.empty() ? e.message : e.field + ": " + e.message;
-  return s;
+  Error bare = e;
+  bare.file.clear();
+  bare.line = 0;
+  bare.offset = -1;
+  return bare.str();
 }
 
 // An LSF result (JSON array text) back to a record, keeping what the schema does not carry

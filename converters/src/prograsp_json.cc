@@ -86,6 +86,9 @@ LoadedDataset read_prograsp_json(std::istream& in, std::string_view file_name, c
       else if (has_q)
         rec.rounds.push_back(Round{0, *q, *a, {rec.target}});
       if (!r.failed() && image_name.empty()) r.fail(o.path_of("image_name"), "empty");
+      // The writer keeps the file name only, so a name ending in '/', "." or ".." would not come back.
+      if (const auto last = std::filesystem::path(image_name).filename(); !r.failed() && (last.empty() || last == "." || last == ".."))
+        r.fail(o.path_of("image_name"), "'" + image_name + "' does not end in a file name");
     }
     if (r.failed()) {
       fail(r.error());

@@ -2,6 +2,7 @@
 // before anything is allocated, so a malformed file ends in one Error, never a crash.
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <optional>
@@ -77,6 +78,7 @@ Result<Header> parse_header(std::string_view bytes, std::string_view name) {
   std::int64_t line_no = 0;
   bool have[6] = {};  // FIELDS SIZE TYPE WIDTH HEIGHT DATA
   std::vector<std::string_view> sizes, types, counts;
+  std::vector<std::string_view> seen;  // header keywords so far
   std::int64_t fields_line = 0;
   while (pos < bytes.size()) {
     std::size_t end = bytes.find('\n', pos);
@@ -96,6 +98,16 @@ Result<Header> parse_header(std::string_view bytes, std::string_view name) {
         return pcd_error(name, line_no, -1, std::string(k), "expected " + std::to_string(n) + " value(s), found " + std::to_string(tok.size() - 1));
       return Status{};
     };
+    // Each keyword once, and the per-field lines after FIELDS: every field then has exactly one
+    // size, type and count.
+    static constexpr std::string_view kKeywords[] = {"FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "POINTS"};
+    if (std::find(std::begin(kKeywords), std::end(kKeywords), key) != std::end(kKeywords)) {
+      if (std::find(seen.begin(), seen.end(), key) != seen.end())
+        return pcd_error(name, line_no, -1, std::string(key), "given twice in the header");
+      seen.push_back(key);
+      if ((key == "SIZE" || key == "TYPE" || key == "COUNT") && !have[0])
+        return pcd_error(name, line_no, -1, std::string(key), "before the FIELDS line");
+    }
     if (key == "VERSION") {
       continue;
     } else if (key == "FIELDS") {
@@ -220,13 +232,32 @@ T load(const char* p) {
   return v;
 }
 
-std::uint32_t load_uint(const char* p, int size, char type) {
+// A label (an I or U field of 1, 2, 4 or 8 bytes) as 32 bits: negative values wrap as in a
+// two's-complement cast; an 8-byte value outside [-2^31, 2^32) does not fit (unset).
+std::optional<std::uint32_t> load_label(const char* p, int size, char type) {
   switch (size) {
     case 1: return type == 'I' ? static_cast<std::uint32_t>(load<std::int8_t>(p)) : load<std::uint8_t>(p);
     case 2: return type == 'I' ? static_cast<std::uint32_t>(load<std::int16_t>(p)) : load<std::uint16_t>(p);
-    case 4: return type == 'F' ? static_cast<std::uint32_t>(load<float>(p)) : load<std::uint32_t>(p);
-    default: return static_cast<std::uint32_t>(type == 'F' ? load<double>(p) : static_cast<double>(load<std::uint64_t>(p)));
+    case 4: return type == 'I' ? static_cast<std::uint32_t>(load<std::int32_t>(p)) : load<std::uint32_t>(p);
+    default:
+      if (type == 'I') {
+        const auto v = load<std::int64_t>(p);
+        if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::uint32_t>::max()) return std::nullopt;
+        return static_cast<std::uint32_t>(v);
+      } else {
+        const auto v = load<std::uint64_t>(p);
+        if (v > std::numeric_limits<std::uint32_t>::max()) return std::nullopt;
+        return static_cast<std::uint32_t>(v);
+      }
   }
+}
+
+// An ascii value of an integer field (label, packed rgb) as 32 bits, with the same range and
+// wrapping as load_label; unset for a fraction, an infinity or a value out of range.
+std::optional<std::uint32_t> ascii_u32(double v) {
+  if (!(v >= std::numeric_limits<std::int32_t>::min() && v <= std::numeric_limits<std::uint32_t>::max()) || std::floor(v) != v)
+    return std::nullopt;
+  return static_cast<std::uint32_t>(static_cast<std::int64_t>(v));
 }
 
 struct Layout {
@@ -237,11 +268,12 @@ Layout layout_of(const Header& h) {
   Layout l;
   for (int i = 0; i < static_cast<int>(h.fields.size()); ++i) {
     const Field& f = h.fields[i];
-    if (f.name == "x") l.x = i;
-    else if (f.name == "y") l.y = i;
-    else if (f.name == "z") l.z = i;
-    else if ((f.name == "rgb" || f.name == "rgba") && f.size == 4 && f.count == 1) l.rgb = i;
-    else if (f.name == "label" && f.count == 1 && f.type != 'F') l.label = i;
+    // The first field of a name, as parse_header checked x, y and z (names may repeat, e.g. PCL's "_" padding).
+    if (f.name == "x") l.x = l.x < 0 ? i : l.x;
+    else if (f.name == "y") l.y = l.y < 0 ? i : l.y;
+    else if (f.name == "z") l.z = l.z < 0 ? i : l.z;
+    else if ((f.name == "rgb" || f.name == "rgba") && f.size == 4 && f.count == 1) l.rgb = l.rgb < 0 ? i : l.rgb;
+    else if (f.name == "label" && f.count == 1 && f.type != 'F') l.label = l.label < 0 ? i : l.label;
   }
   return l;
 }
@@ -254,15 +286,24 @@ void init_cloud(OrganizedCloud& c, const Header& h, const Layout& l) {
   if (l.label >= 0) c.labels.assign(h.points, 0);
 }
 
-// Decodes point i whose field k starts at field_ptr(k).
+// Decodes point i whose field k starts at field_ptr(k). False when its label does not fit 32 bits.
 template <class FieldPtr>
-void decode_point(OrganizedCloud& c, const Header& h, const Layout& l, std::size_t i, FieldPtr field_ptr) {
+bool decode_point(OrganizedCloud& c, const Header& h, const Layout& l, std::size_t i, FieldPtr field_ptr) {
   c.points[i] = {load<float>(field_ptr(l.x)), load<float>(field_ptr(l.y)), load<float>(field_ptr(l.z))};
   if (l.rgb >= 0) {
     const std::uint32_t v = load<std::uint32_t>(field_ptr(l.rgb));
     c.colors[i] = {static_cast<std::uint8_t>(v >> 16), static_cast<std::uint8_t>(v >> 8), static_cast<std::uint8_t>(v)};
   }
-  if (l.label >= 0) c.labels[i] = load_uint(field_ptr(l.label), h.fields[l.label].size, h.fields[l.label].type);
+  if (l.label >= 0) {
+    auto v = load_label(field_ptr(l.label), h.fields[l.label].size, h.fields[l.label].type);
+    if (!v) return false;
+    c.labels[i] = *v;
+  }
+  return true;
+}
+
+Error label_error(std::string_view name, std::int64_t offset, std::size_t i) {
+  return pcd_error(name, 0, offset, "label", "point " + std::to_string(i) + ": the label does not fit 32 bits");
 }
 
 Status parse_ascii(OrganizedCloud& c, const Header& h, const Layout& l, std::string_view bytes, std::string_view name) {
@@ -272,7 +313,7 @@ Status parse_ascii(OrganizedCloud& c, const Header& h, const Layout& l, std::str
     first_column[k] = columns;
     columns += h.fields[k].count;
   }
-  std::vector<double> row(columns);
+  std::vector<double> row;  // sized at the first row: COUNT may claim more columns than the file holds
   std::size_t pos = h.data_offset;
   std::int64_t line_no = h.data_line - 1;
   std::size_t i = 0;
@@ -286,8 +327,13 @@ Status parse_ascii(OrganizedCloud& c, const Header& h, const Layout& l, std::str
     ++line_no;
     auto tok = split_ws(line);
     if (tok.empty()) continue;
+    auto not_u32 = [&](std::size_t k, int field) {
+      return pcd_error(name, line_no, -1, "data", "column " + std::to_string(k + 1) + " (" + h.fields[field].name + "): '" +
+                                                      printable(tok[k]) + "' is not a 32-bit integer");
+    };
     if (tok.size() != columns)
       return pcd_error(name, line_no, -1, "data", "expected " + std::to_string(columns) + " values, found " + std::to_string(tok.size()));
+    row.resize(columns);
     for (std::size_t k = 0; k < columns; ++k) {
       std::string_view t = tok[k];
       double v = 0;
@@ -309,12 +355,18 @@ Status parse_ascii(OrganizedCloud& c, const Header& h, const Layout& l, std::str
       if (h.fields[l.rgb].type == 'F') {
         const float f = static_cast<float>(d);
         std::memcpy(&v, &f, 4);  // PCL writes the packed float's value
+      } else if (auto u = ascii_u32(d)) {
+        v = *u;
       } else {
-        v = static_cast<std::uint32_t>(d);
+        return not_u32(first_column[l.rgb], l.rgb);
       }
       c.colors[i] = {static_cast<std::uint8_t>(v >> 16), static_cast<std::uint8_t>(v >> 8), static_cast<std::uint8_t>(v)};
     }
-    if (l.label >= 0) c.labels[i] = static_cast<std::uint32_t>(row[first_column[l.label]]);
+    if (l.label >= 0) {
+      auto v = ascii_u32(row[first_column[l.label]]);
+      if (!v) return not_u32(first_column[l.label], l.label);
+      c.labels[i] = *v;
+    }
     ++i;
   }
   return Status{};
@@ -379,7 +431,8 @@ Result<OrganizedCloud> parse_pcd(std::string_view bytes, std::string_view name, 
       const char* base = bytes.data() + h.data_offset;
       for (std::size_t i = 0; i < h.points; ++i) {
         const char* p = base + i * h.step;
-        decode_point(c, h, l, i, [&](int k) { return p + h.fields[k].offset; });
+        if (!decode_point(c, h, l, i, [&](int k) { return p + h.fields[k].offset; }))
+          return label_error(name, data_at + static_cast<std::int64_t>(i * h.step + h.fields[l.label].offset), i);
       }
       break;
     }
@@ -395,6 +448,11 @@ Result<OrganizedCloud> parse_pcd(std::string_view bytes, std::string_view name, 
       if (compressed > available - 8)
         return pcd_error(name, 0, data_at, "data", "truncated: compressed size " + std::to_string(compressed) + " but only " +
                                                        std::to_string(available - 8) + " bytes follow");
+      // LZF expands at most 88 times (a 3-byte back reference copies 264 bytes): check before
+      // allocating what the header claims.
+      if (need > 88 * std::uint64_t{compressed})
+        return pcd_error(name, 0, data_at + 8, "data", "corrupt LZF payload (" + std::to_string(compressed) + " bytes do not decode to " +
+                                                           std::to_string(need) + ")");
       std::string planes(need, '\0');
       if (need > 0 && !lzf_decompress(reinterpret_cast<const unsigned char*>(bytes.data() + h.data_offset + 8), compressed,
                                       reinterpret_cast<unsigned char*>(planes.data()), need))
@@ -409,9 +467,10 @@ Result<OrganizedCloud> parse_pcd(std::string_view bytes, std::string_view name, 
         off += h.points * h.fields[k].size * h.fields[k].count;
       }
       for (std::size_t i = 0; i < h.points; ++i)
-        decode_point(c, h, l, i, [&](int k) {
-          return planes.data() + plane[k] + i * static_cast<std::size_t>(h.fields[k].size) * h.fields[k].count;
-        });
+        if (!decode_point(c, h, l, i, [&](int k) {
+              return planes.data() + plane[k] + i * static_cast<std::size_t>(h.fields[k].size) * h.fields[k].count;
+            }))
+          return label_error(name, data_at + 8, i);
       break;
     }
   }

@@ -361,7 +361,8 @@ void Checker::check_splits() {
         if (dist > o_.phash_max_distance) continue;
         // Report the first record of b in a split that a does not share with it.
         for (const auto& [sb, rb] : imgs[b].first) {
-          auto other = std::find_if(imgs[a].first.begin(), imgs[a].first.end(), [&](const auto& e) { return e.first != sb; });
+          // sb by copy: clang 14 (the fuzz build) cannot capture a structured binding.
+          auto other = std::find_if(imgs[a].first.begin(), imgs[a].first.end(), [&, sb = sb](const auto& e) { return e.first != sb; });
           if (other == imgs[a].first.end()) continue;
           add(R.near_duplicate, rb, "image.file",
               imgs[b].path.string() + " (" + std::string(to_string(sb)) + ") looks like " + imgs[a].path.string() + " (" +
