@@ -16,37 +16,33 @@ S="$here/data/sample"
   -o "$OUT/sample.imdial.jsonl" >/dev/null 2>&1
 echo "tea box" > "$OUT/unseen.txt"
 : > "$OUT/rows.csv"
+# compare DIR TAG T RUN-OPTIONS...: the three strategies with these options, their trips and their
+# Acc@0.5 and interactions (one eval) as rows of rows.csv under TAG.
+compare() {
+  local D=$1 tag=$2 T=$3 s
+  shift 3
+  for s in random top infogain; do
+    "$B" run "$D/eval.imdial.jsonl" --modules "baseline:$D/model.json" --user oracle --rounds $T "$@" \
+      --strategy $s --seed 7 -o "$D/$tag-T$T-$s.jsonl" >/dev/null 2>&1
+    trips=$(grep -o '"trips":[0-9]*' "$D/$tag-T$T-$s.jsonl" | awk -F: '{t += $2} END {print t}')
+    echo "$tag,$T,$s,trips,$trips" >> "$OUT/rows.csv"
+  done
+  "$B" eval "$D/$tag-T$T-random.jsonl" "$D/$tag-T$T-top.jsonl" "$D/$tag-T$T-infogain.jsonl" \
+    --labels random,top,infogain --dataset "$D/eval.imdial.jsonl" --format csv 2>/dev/null |
+    awk -F, -v h=$tag -v T=$T '$1 == "group" && $4 == "all" && $7 == "acc" && $8 == "0.5" {print h "," T "," $2 ",hits," $10 "," $11}
+      $1 == "group" && $4 == "all" && $7 == "interactions" {print h "," T "," $2 ",inter," $12 * $11 "," $11}' >> "$OUT/rows.csv"
+}
 for seed in 1 2 3 4 5; do
   D="$OUT/seed$seed"
   "$B" split "$OUT/sample.imdial.jsonl" -o "$D" --seed $seed --val 0.2 --unseen-categories "$OUT/unseen.txt" >/dev/null
   "$B" train-baseline "$D/train.imdial.jsonl" -o "$D/model.json" >/dev/null
   cat "$D/val.imdial.jsonl" "$D/test-unseen.imdial.jsonl" > "$D/eval.imdial.jsonl"
-  for hint in plain hint; do
-    flag=""; [ $hint = hint ] && flag="--oracle-hint"
-    for T in 1 2 3; do
-      for s in random top infogain; do
-        "$B" run "$D/eval.imdial.jsonl" --modules "baseline:$D/model.json" --user oracle $flag --rounds $T \
-          --strategy $s --seed 7 -o "$D/$hint-T$T-$s.jsonl" >/dev/null 2>&1
-        trips=$(grep -o '"trips":[0-9]*' "$D/$hint-T$T-$s.jsonl" | awk -F: '{t += $2} END {print t}')
-        echo "$hint,$T,$s,trips,$trips" >> "$OUT/rows.csv"
-      done
-      "$B" eval "$D/$hint-T$T-random.jsonl" "$D/$hint-T$T-top.jsonl" "$D/$hint-T$T-infogain.jsonl" \
-        --labels random,top,infogain --dataset "$D/eval.imdial.jsonl" --format csv 2>/dev/null |
-        awk -F, -v h=$hint -v T=$T '$1 == "group" && $4 == "all" && $7 == "acc" && $8 == "0.5" {print h "," T "," $2 ",hits," $10 "," $11}
-          $1 == "group" && $4 == "all" && $7 == "interactions" {print h "," T "," $2 ",inter," $12 * $11 "," $11}' >> "$OUT/rows.csv"
-    done
+  for T in 1 2 3; do
+    compare "$D" plain $T
+    compare "$D" hint $T --oracle-hint
   done
   # T = 3 without hints again, ending the dialogue once the top posterior reaches 0.9.
-  for s in random top infogain; do
-    "$B" run "$D/eval.imdial.jsonl" --modules "baseline:$D/model.json" --user oracle --rounds 3 --stop-at 0.9 \
-      --strategy $s --seed 7 -o "$D/stop-T3-$s.jsonl" >/dev/null 2>&1
-    trips=$(grep -o '"trips":[0-9]*' "$D/stop-T3-$s.jsonl" | awk -F: '{t += $2} END {print t}')
-    echo "stop-at-0.9,3,$s,trips,$trips" >> "$OUT/rows.csv"
-  done
-  "$B" eval "$D/stop-T3-random.jsonl" "$D/stop-T3-top.jsonl" "$D/stop-T3-infogain.jsonl" \
-    --labels random,top,infogain --dataset "$D/eval.imdial.jsonl" --format csv 2>/dev/null |
-    awk -F, '$1 == "group" && $4 == "all" && $7 == "acc" && $8 == "0.5" {print "stop-at-0.9,3," $2 ",hits," $10 "," $11}
-      $1 == "group" && $4 == "all" && $7 == "interactions" {print "stop-at-0.9,3," $2 ",inter," $12 * $11 "," $11}' >> "$OUT/rows.csv"
+  compare "$D" stop-at-0.9 3 --stop-at 0.9
 done
 # Sum over the seeds: Acc@0.5 = hits / n, interactions = mean, trips per dialogue.
 awk -F, '

@@ -74,10 +74,20 @@ struct Outcome {
   std::optional<Error> error;
 };
 
-Outcome fail_outcome(std::string field, std::string message) {
+Outcome fail_outcome(Error error) {
   Outcome o;
-  o.error = make_error(std::move(message), std::move(field));
+  o.error = std::move(error);
   return o;
+}
+Outcome fail_outcome(std::string field, std::string message) {
+  return fail_outcome(make_error(std::move(message), std::move(field)));
+}
+
+// "a, b, c": the paths a file reference was looked for at, for "not found" messages.
+std::string tried_paths(const std::vector<std::filesystem::path>& candidates) {
+  std::string tried;
+  for (const auto& c : candidates) tried += (tried.empty() ? "" : ", ") + c.string();
+  return tried;
 }
 Outcome skip_outcome(std::string reason) {
   Outcome o;
@@ -667,9 +677,7 @@ class Ingester {
         return *info;
       }
     }
-    std::string tried;
-    for (const auto& c : cands) tried += (tried.empty() ? "" : ", ") + c.string();
-    return make_error("image '" + reference + "' not found under --images (tried " + tried + ")", field);
+    return make_error("image '" + reference + "' not found under --images (tried " + tried_paths(cands) + ")", field);
   }
 
   // data[cloud_key]: absent = no cloud; otherwise a reference resolved like the image's (under
@@ -697,10 +705,8 @@ class Ingester {
         return std::optional<CloudRef>{std::move(c)};
       }
     }
-    std::string tried;
-    for (const auto& p : cands) tried += (tried.empty() ? "" : ", ") + p.string();
     return make_error("point cloud '" + std::string(reference) + "' not found under " +
-                          (opt_.clouds_dir.empty() ? "--images" : "--clouds") + " (tried " + tried + ")",
+                          (opt_.clouds_dir.empty() ? "--images" : "--clouds") + " (tried " + tried_paths(cands) + ")",
                       field);
   }
 
@@ -720,11 +726,7 @@ class Ingester {
     std::optional<Size> decoded;
     if (!opt_.images_dir.empty()) {
       auto img = image_info(reference, where + ": data." + map_.image_key);
-      if (!img) {
-        Outcome o;
-        o.error = img.error();
-        return o;
-      }
+      if (!img) return fail_outcome(img.error());
       decoded = img->info.size;
       rec.image.file = img->file;
       rec.image.sha256 = img->info.sha256;
@@ -733,11 +735,7 @@ class Ingester {
     }
     if (!map_.cloud_key.empty()) {
       auto cloud = cloud_of(data, where + ": data." + map_.cloud_key);
-      if (!cloud) {
-        Outcome o;
-        o.error = cloud.error();
-        return o;
-      }
+      if (!cloud) return fail_outcome(cloud.error());
       rec.cloud = std::move(*cloud);
     }
     // Regions: gather box parts by region id.

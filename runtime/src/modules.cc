@@ -54,11 +54,13 @@ Status check_result(const ModuleCall& call, const ModuleResult& result, std::str
   return {};
 }
 
-Status check_calls(const std::vector<ModuleCall>& calls) {
+Status check_calls(const std::vector<ModuleCall>& calls, bool refs_served) {
   for (std::size_t i = 0; i < calls.size(); ++i) {
     const auto& ref = calls[i].question_from;
     if (!ref) continue;
     const std::string field = "calls[" + std::to_string(i) + "].question_from";
+    if (!refs_served)
+      return make_error("the backend does not serve question_from (its handshake lists no such feature)", field);
     if (calls[i].kind != CallKind::kInterpret) return make_error("only an interpret call takes its question from an ask call", field);
     if (ref->call < 0 || static_cast<std::size_t>(ref->call) >= i)
       return make_error("call " + std::to_string(ref->call) + " is not an earlier call of this batch", field);

@@ -97,10 +97,7 @@ class ProcessBackend : public ModuleBackend {
 
   Result<std::vector<ModuleResult>> call(const Scene& scene, const std::vector<ModuleCall>& calls) override {
     if (pid_ <= 0) return fail("the module process is not running");
-    if (auto s = check_calls(calls); !s) return s.error();
-    if (!question_refs_)
-      for (const ModuleCall& c : calls)
-        if (c.question_from) return fail("the module process does not serve question_from (not in its handshake features)");
+    if (auto s = check_calls(calls, question_refs_); !s) return fail(s.error().str());
     const std::int64_t id = ++next_id_;
     JsonWriter w;
     w.begin_object().key("id").value(id);

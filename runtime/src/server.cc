@@ -76,12 +76,8 @@ Status serve_modules(ModuleBackend& backend, std::istream& in, std::ostream& out
       if (auto s = error_reply(id, r.error().str()); !s) return s;
       continue;
     }
-    if (!backend.resolves_question_refs())
-      for (const ModuleCall& c : calls)
-        if (c.question_from) {
-          r.fail("calls", "question_from is not served here (the handshake lists no such feature)");
-          break;
-        }
+    if (auto s = check_calls(calls, backend.resolves_question_refs()); !s && !r.failed())
+      r.fail(s.error().field, s.error().message);
     if (r.failed()) {
       if (auto s = error_reply(id, r.error().str()); !s) return s;
       continue;

@@ -708,6 +708,11 @@ TEST(LabelStudioTasks, IngestOfTasksReproducesTheDataset) {
             std::string::npos)
       << lost.errors[0].str();
   spit(tmp / "scenes" / "kitchen_0001.pcd", "not read by ingest");
+  IngestOptions no_folder = o;
+  no_folder.clouds_dir = tmp / "no-such-folder";
+  IngestReport bad_dir = ingest_labelstudio(no_folder);
+  ASSERT_EQ(bad_dir.errors.size(), 1u);
+  EXPECT_EQ(bad_dir.errors[0].str(), "--clouds: '" + no_folder.clouds_dir.string() + "' is not a folder");
   // Without --use-predictions the tasks hold nothing to ingest, and say so.
   o.use_predictions = false;
   IngestReport none = ingest_labelstudio(o);

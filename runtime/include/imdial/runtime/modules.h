@@ -82,8 +82,9 @@ struct ModuleResult {
 // The shape a result must have for its call (one score per box, ...). `where` prefixes the message.
 Status check_result(const ModuleCall& call, const ModuleResult& result, std::string_view where);
 // A batch's references: every question_from is on an interpret call and names an earlier ask call
-// and one of its boxes. The field names the call ("calls[3].question_from").
-Status check_calls(const std::vector<ModuleCall>& calls);
+// and one of its boxes. The field names the call ("calls[3].question_from"). With
+// `refs_served` false (a backend that does not resolve them), any question_from is an error.
+Status check_calls(const std::vector<ModuleCall>& calls, bool refs_served = true);
 // The question interpret call `i` asks, given the results of calls [0, i) (check_calls holds).
 const std::string& question_of(const std::vector<ModuleCall>& calls, std::size_t i, const std::vector<ModuleResult>& done);
 
