@@ -5,11 +5,14 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <fstream>
 #include <unordered_map>
 
 #include "imdial/eval/viz.h"
 #include "imdial/formats/box.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/limits.h"
+#include "imdial/formats/line_blocks.h"
 
 namespace imdial::eval {
 namespace {
@@ -141,12 +144,6 @@ std::string category_of(const Record& r) {
   return c.empty() ? "(unknown)" : c;
 }
 
-Error at(const Prediction& p, std::string field, std::string message) {
-  Error e = make_error(std::move(message), std::move(field));
-  e.file = p.file;
-  e.line = p.line;
-  return e;
-}
 
 }  // namespace
 
@@ -193,85 +190,151 @@ ExitCode report_exit_code(const Report& report) {
   return report.missing.empty() && report.errors.empty() ? ExitCode::kOk : ExitCode::kFindings;
 }
 
-EvalResult evaluate(const std::vector<Record>& records, const std::vector<Prediction>& predictions,
-                    const EvalOptions& o, std::vector<Error> malformed) {
-  EvalResult result;
-  if (auto s = o.check(); !s) {
-    result.errors.push_back(s.error());
-    return result;
-  }
-  const std::vector<double>& th = o.thresholds;
-  for (const Record& r : records)
-    if (r.target < 0 || static_cast<std::size_t>(r.target) >= r.regions.size()) {
-      result.errors.push_back(make_error("record '" + r.id + "' has no target region", "target"));
-      return result;
-    }
-  // The id index is built only when a prediction is out of the dataset's order.
-  std::unordered_map<std::string_view, std::size_t> by_id;
-  auto lookup = [&](const std::string& id) -> std::optional<std::size_t> {
-    if (by_id.empty()) {
-      by_id.reserve(records.size() * 2);
-      for (std::size_t i = 0; i < records.size(); ++i) by_id.emplace(records[i].id, i);
-    }
-    auto it = by_id.find(id);
-    if (it == by_id.end()) return std::nullopt;
-    return it->second;
-  };
+namespace {
 
+// What the evaluator keeps of a record: run_eval reads the dataset into these, not into Records.
+struct Target {
+  std::string id;
+  Split split = Split::kUnassigned;
+  Box box;
+  std::string category;  // category_of()
+};
+
+Target target_of(const Record& r) {
+  return {r.id, r.split, r.regions[static_cast<std::size_t>(r.target)].box, category_of(r)};
+}
+
+// A parsed prediction scored against its record; built on any thread, placed in input order.
+struct Prepared {
+  std::optional<std::size_t> record;  // nullopt: the id is not in the dataset
+  std::string id, method, settings_json;
+  std::size_t rounds = 0;
+  Scored scored;
+  std::int64_t line = 0;
+};
+
+// A placed prediction: its score and where it came from (for "second prediction" messages).
+struct Slot {
+  Scored scored;  // scored.present: a prediction was placed here
+  std::uint32_t file = 0;
+  std::int64_t line = 0;
+};
+
+// The evaluation in three steps: prepare() each prediction (thread-safe, read-only), place() the
+// prepared ones in input order (methods, duplicates, errors), finish() the report. Only scores
+// are kept per (method, record), so memory does not grow with the predictions' size.
+class Evaluator {
+ public:
+  // Later records with an id seen before are not indexed; duplicate_ids() lists them.
+  Evaluator(std::vector<Target> targets, const EvalOptions& o) : targets_(std::move(targets)), o_(o) {
+    by_id_.reserve(targets_.size() * 2);
+    for (std::size_t i = 0; i < targets_.size(); ++i)
+      if (!by_id_.emplace(targets_[i].id, i).second) duplicates_.push_back(i);
+  }
+  const std::vector<std::size_t>& duplicate_ids() const { return duplicates_; }
+  const std::string& id(std::size_t record) const { return targets_[record].id; }
+
+  // `hint`: the record after the previous prediction's (predictions usually follow the dataset's
+  // order, so the id index is rarely needed); updated.
+  Prepared prepare(const Prediction& p, std::size_t& hint) const {
+    Prepared out;
+    out.id = p.id;
+    out.method = p.method.empty() ? o_.method : p.method;
+    out.settings_json = p.settings_json;
+    out.rounds = p.rounds.size();
+    out.line = p.line;
+    if (hint < targets_.size() && targets_[hint].id == p.id) {
+      out.record = hint;
+    } else if (auto it = by_id_.find(p.id); it != by_id_.end()) {
+      out.record = it->second;
+    }
+    if (out.record) {
+      hint = *out.record + 1;
+      if (p.rounds.size() <= kMaxRounds) out.scored = score(targets_[*out.record].box, p, o_.thresholds, o_.efficiency);
+    }
+    return out;
+  }
+
+  void place(Prepared&& p, std::string_view file) {
+    auto at = [&](std::string field, std::string message) {
+      Error e = make_error(std::move(message), std::move(field));
+      e.file = std::string(file);
+      e.line = p.line;
+      errors_.push_back(std::move(e));
+    };
+    if (!p.record) return at("id", "'" + p.id + "' is not a record of the dataset");
+    if (p.rounds > kMaxRounds)
+      return at("rounds", "at most " + std::to_string(kMaxRounds) + " rounds are supported (id '" + p.id + "')");
+    if (p.method.empty()) return at("method", "no method name (id '" + p.id + "')");
+    auto [it, added] = method_index_.emplace(p.method, methods_.size());
+    if (added) {
+      methods_.push_back(p.method);
+      method_settings_.emplace_back();
+      placed_.emplace_back(targets_.size());
+      max_rounds_.push_back(0);
+      evaluated_.emplace_back().fill(false);
+    }
+    const std::size_t m = it->second;
+    Slot& slot = placed_[m][*p.record];
+    if (slot.scored.present)
+      return at("id", "second prediction for '" + p.id + "' of method '" + p.method + "' (first at " +
+                          files_[slot.file] + ":" + std::to_string(slot.line) + ")");
+    slot.scored = p.scored;
+    slot.file = file_index(file);
+    slot.line = p.line;
+    max_rounds_[m] = std::max(max_rounds_[m], p.rounds);
+    evaluated_[m][static_cast<std::size_t>(targets_[*p.record].split)] = true;
+    if (method_settings_[m].empty()) method_settings_[m] = std::move(p.settings_json);
+  }
+
+  void add_malformed(Error e) { malformed_.push_back(std::move(e)); }
+
+  EvalResult finish(std::vector<std::string> files);
+
+ private:
+  std::uint32_t file_index(std::string_view file) {
+    if (files_.empty() || files_.back() != file) {
+      auto found = std::find(files_.begin(), files_.end(), file);
+      if (found != files_.end()) return static_cast<std::uint32_t>(found - files_.begin());
+      files_.emplace_back(file);
+    }
+    return static_cast<std::uint32_t>(files_.size() - 1);
+  }
+
+  std::vector<Target> targets_;
+  const EvalOptions& o_;
+  std::unordered_map<std::string_view, std::size_t> by_id_;
+  std::map<std::string, std::size_t> method_index_;
+  std::vector<std::string> methods_, method_settings_;
+  std::vector<std::vector<Slot>> placed_;  // [method][record]
+  std::vector<std::size_t> max_rounds_;
+  std::vector<std::array<bool, 6>> evaluated_;  // [method][split]: the method was run on it
+  std::vector<std::string> files_;
+  std::vector<Error> malformed_, errors_;
+  std::vector<std::size_t> duplicates_;
+};
+
+EvalResult Evaluator::finish(std::vector<std::string> files) {
+  EvalResult result;
+  const EvalOptions& o = o_;
+  const std::vector<double>& th = o.thresholds;
+  const std::vector<Target>& records = targets_;
   Report report;
   report.dataset = o.dataset.string();
-  for (const auto& f : o.predictions) report.files.push_back(f.string());
+  report.files = std::move(files);
   report.records = static_cast<std::int64_t>(records.size());
   report.thresholds = th;
   report.bootstrap = o.bootstrap;
   report.seed = o.seed;
   report.efficiency = o.efficiency;
+  report.methods = methods_;
+  report.method_settings = method_settings_;
 
-  // Methods in order of appearance; each prediction placed at (method, record).
-  std::map<std::string, std::size_t> method_index;
-  std::vector<std::vector<const Prediction*>> placed;  // [method][record]
-  std::vector<Error> errors = std::move(malformed);
+  std::vector<Error> errors = std::move(malformed_);
   const std::size_t n_malformed = errors.size();
-  std::size_t next = 0;  // predictions usually follow the dataset's order: try the next record first
-  for (const Prediction& p : predictions) {
-    std::size_t record_index;
-    if (next < records.size() && records[next].id == p.id) {
-      record_index = next;
-    } else {
-      auto found = lookup(p.id);
-      if (!found) {
-        errors.push_back(at(p, "id", "'" + p.id + "' is not a record of the dataset"));
-        continue;
-      }
-      record_index = *found;
-    }
-    next = record_index + 1 == records.size() ? 0 : record_index + 1;  // the next method starts over
-    if (p.rounds.size() > kMaxRounds) {
-      errors.push_back(at(p, "rounds", "at most " + std::to_string(kMaxRounds) + " rounds are supported (id '" + p.id + "')"));
-      continue;
-    }
-    const std::string method = p.method.empty() ? o.method : p.method;
-    if (method.empty()) {
-      errors.push_back(at(p, "method", "no method name (id '" + p.id + "')"));
-      continue;
-    }
-    auto [it, added] = method_index.emplace(method, report.methods.size());
-    if (added) {
-      report.methods.push_back(method);
-      report.method_settings.emplace_back();
-      placed.emplace_back(records.size(), nullptr);
-    }
-    const Prediction*& slot = placed[it->second][record_index];
-    if (slot) {
-      errors.push_back(at(p, "id", "second prediction for '" + p.id + "' of method '" + method + "' (first at " +
-                                       slot->file + ":" + std::to_string(slot->line) + ")"));
-      continue;
-    }
-    slot = &p;
-    if (report.method_settings[it->second].empty()) report.method_settings[it->second] = p.settings_json;
-  }
+  std::move(errors_.begin(), errors_.end(), std::back_inserter(errors));
   for (const std::string& m : o.compare)
-    if (!method_index.count(m)) errors.push_back(make_error("no predictions of method '" + m + "'", "--compare"));
+    if (!method_index_.count(m)) errors.push_back(make_error("no predictions of method '" + m + "'", "--compare"));
   if (!errors.empty()) {
     // Only malformed lines (lenient mode) are tolerated; unknown ids and duplicates are always errors.
     if (!o.lenient || errors.size() > n_malformed) {
@@ -282,17 +345,6 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
   }
 
   const std::size_t M = report.methods.size();
-  // Score every (method, record) of the splits the method was run on.
-  std::vector<std::array<bool, 6>> evaluated(M);
-  std::vector<std::size_t> max_rounds(M, 0);
-  for (std::size_t m = 0; m < M; ++m) {
-    evaluated[m].fill(false);
-    for (std::size_t r = 0; r < records.size(); ++r)
-      if (placed[m][r]) {
-        evaluated[m][static_cast<std::size_t>(records[r].split)] = true;
-        max_rounds[m] = std::max(max_rounds[m], placed[m][r]->rounds.size());
-      }
-  }
   // Only the hit bits are kept per (method, record), for the paired comparisons; everything else
   // is summed on the fly.
   std::vector<std::vector<std::uint16_t>> hits(M, std::vector<std::uint16_t>(records.size(), 0));
@@ -302,27 +354,25 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
   std::vector<std::size_t> category_index(records.size());
   if (by_category) {
     std::map<std::string, std::size_t> idx;
-    for (const Record& r : records) idx.emplace(category_of(r), 0);
+    for (const Target& r : records) idx.emplace(r.category, 0);
     for (auto& [name, i] : idx) {
       i = categories.size();
       categories.push_back(name);
     }
-    for (std::size_t r = 0; r < records.size(); ++r) category_index[r] = idx[category_of(records[r])];
+    for (std::size_t r = 0; r < records.size(); ++r) category_index[r] = idx[records[r].category];
   }
 
   for (std::size_t m = 0; m < M; ++m) {
-    const std::size_t T = max_rounds[m];
+    const std::size_t T = max_rounds_[m];
     Accumulator all;
     std::array<Accumulator, 6> per_split;
     std::vector<Accumulator> per_category(categories.size());
     for (std::size_t r = 0; r < records.size(); ++r) {
       const auto split = static_cast<std::size_t>(records[r].split);
-      if (!evaluated[m][split]) continue;
-      const Record& rec = records[r];
-      Scored s;
-      if (const Prediction* p = placed[m][r]) {
-        s = score(rec.regions[static_cast<std::size_t>(rec.target)].box, *p, th, o.efficiency);
-      } else {
+      if (!evaluated_[m][split]) continue;
+      const Target& rec = records[r];
+      Scored s = placed_[m][r].scored;
+      if (!s.present) {
         s.interactions = static_cast<std::uint8_t>(T);  // never succeeded: T
         report.missing.push_back({report.methods[m], rec.id, std::string(to_string(rec.split)), "no valid prediction"});
       }
@@ -336,7 +386,7 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
     report.rows.push_back(make_row(all, base, th, T, o));
     if (by_split)
       for (Split sp : kSplitOrder) {
-        if (!evaluated[m][static_cast<std::size_t>(sp)]) continue;
+        if (!evaluated_[m][static_cast<std::size_t>(sp)]) continue;
         GroupRow row = base;
         row.dimension = "split";
         row.split = std::string(to_string(sp));
@@ -351,9 +401,9 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
         report.rows.push_back(make_row(per_category[c], row, th, T, o));
       }
     std::array<bool, 6> in_data{};
-    for (const Record& r : records) in_data[static_cast<std::size_t>(r.split)] = true;
+    for (const Target& r : records) in_data[static_cast<std::size_t>(r.split)] = true;
     for (Split sp : kSplitOrder)
-      if (in_data[static_cast<std::size_t>(sp)] && !evaluated[m][static_cast<std::size_t>(sp)])
+      if (in_data[static_cast<std::size_t>(sp)] && !evaluated_[m][static_cast<std::size_t>(sp)])
         report.notes.push_back("method '" + report.methods[m] + "' has no predictions on split " +
                                std::string(to_string(sp)) + ": not evaluated there");
   }
@@ -362,7 +412,7 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
   std::vector<std::string> pair = o.compare;
   if (pair.empty() && M == 2) pair = report.methods;
   if (pair.size() == 2) {
-    const std::size_t a = method_index[pair[0]], b = method_index[pair[1]];
+    const std::size_t a = method_index_[pair[0]], b = method_index_[pair[1]];
     auto compare_on = [&](std::optional<Split> only) {
       for (std::size_t i = 0; i < th.size(); ++i) {
         Comparison c;
@@ -372,7 +422,7 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
         if (only) c.split = std::string(to_string(*only));
         for (std::size_t r = 0; r < records.size(); ++r) {
           const auto sp = static_cast<std::size_t>(records[r].split);
-          if (!evaluated[a][sp] || !evaluated[b][sp]) continue;
+          if (!evaluated_[a][sp] || !evaluated_[b][sp]) continue;
           if (only && records[r].split != *only) continue;
           const bool ha = (hits[a][r] >> i) & 1u, hb = (hits[b][r] >> i) & 1u;
           ++c.n;
@@ -394,12 +444,172 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
     if (by_split)
       for (Split sp : kSplitOrder) {
         const auto s = static_cast<std::size_t>(sp);
-        if (evaluated[a][s] && evaluated[b][s]) compare_on(sp);
+        if (evaluated_[a][s] && evaluated_[b][s]) compare_on(sp);
       }
   }
   result.report = std::move(report);
   return result;
 }
+
+std::vector<std::string> file_names(const EvalOptions& o) {
+  std::vector<std::string> out;
+  for (const auto& f : o.predictions) out.push_back(f.string());
+  return out;
+}
+
+}  // namespace
+
+EvalResult evaluate(const std::vector<Record>& records, const std::vector<Prediction>& predictions,
+                    const EvalOptions& o, std::vector<Error> malformed) {
+  EvalResult result;
+  if (auto s = o.check(); !s) {
+    result.errors.push_back(s.error());
+    return result;
+  }
+  std::vector<Target> targets;
+  targets.reserve(records.size());
+  for (const Record& r : records) {
+    if (r.target < 0 || static_cast<std::size_t>(r.target) >= r.regions.size()) {
+      result.errors.push_back(make_error("record '" + r.id + "' has no target region", "target"));
+      return result;
+    }
+    targets.push_back(target_of(r));
+  }
+  Evaluator ev(std::move(targets), o);
+  for (Error& e : malformed) ev.add_malformed(std::move(e));
+  std::size_t hint = 0;
+  for (const Prediction& p : predictions) ev.place(ev.prepare(p, hint), p.file);
+  return ev.finish(file_names(o));
+}
+
+namespace {
+
+// The dataset as evaluation targets, parsed on several threads. Same checks and messages as
+// read_imdial (every bad record, duplicate ids), in line order.
+// `lines[i]` is the line of target i. Duplicate ids are left to the Evaluator's index.
+Result<std::vector<Target>> read_targets(const std::filesystem::path& path, std::vector<std::int64_t>& lines,
+                                         std::vector<Error>& errors) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    Error e = make_error("cannot open file");
+    e.file = path.string();
+    return e;
+  }
+  const std::string name = path.string();
+  struct Parsed {
+    std::vector<std::pair<std::int64_t, Target>> targets;
+    std::vector<Error> errors;
+    std::size_t bytes = 0;  // of the block's text
+  };
+  std::vector<Target> targets;
+  std::int64_t last_line = 0;
+  const bool ok = for_each_line_block(
+      in, limits::kMaxRecordBytes, default_parse_threads(),
+      [&](const LineBlock& block) {
+        Parsed out;
+        out.bytes = block.text.size() + block.lines.size();
+        out.targets.reserve(block.lines.size());
+        for (const LineBlock::Line& l : block.lines) {
+          if (l.overlong) {
+            Error e = make_error("record longer than the limit of " + std::to_string(limits::kMaxRecordBytes) + " bytes");
+            e.file = name;
+            e.line = l.number;
+            out.errors.push_back(std::move(e));
+            continue;
+          }
+          const std::string_view text = block.view(l);
+          if (is_blank_line(text)) continue;
+          auto rec = parse_imdial_record(text, ReadOptions{}, name, l.number);
+          if (!rec) out.errors.push_back(std::move(rec.error()));
+          else out.targets.emplace_back(l.number, target_of(*rec));
+        }
+        return out;
+      },
+      [&](Parsed&& block) {
+        if (targets.empty() && !block.targets.empty()) {
+          // Reserve from the first block's density: growing a vector of half a million targets
+          // by doubling costs more (copies, page faults) than parsing them.
+          std::error_code ec;
+          const auto bytes = std::filesystem::file_size(path, ec);
+          if (!ec && block.bytes > 0) {
+            const double estimate = static_cast<double>(bytes) / static_cast<double>(block.bytes) *
+                                    static_cast<double>(block.targets.size()) * 1.05 + 16;
+            targets.reserve(static_cast<std::size_t>(std::min(estimate, 1e8)));
+            lines.reserve(targets.capacity());
+          }
+        }
+        // Errors and records of one block are merged by line, so messages stay in file order.
+        auto e = block.errors.begin();
+        for (auto& [line, t] : block.targets) {
+          for (; e != block.errors.end() && e->line < line; ++e) errors.push_back(std::move(*e));
+          targets.push_back(std::move(t));
+          lines.push_back(line);
+          last_line = line;
+        }
+        for (; e != block.errors.end(); ++e) errors.push_back(std::move(*e));
+      });
+  if (!ok) {
+    Error e = make_error("read error");
+    e.file = name;
+    e.line = last_line;
+    errors.push_back(std::move(e));
+  }
+  return targets;
+}
+
+// One predictions file into the evaluator, parsed and scored on several threads, placed in order.
+// `label`, when not empty, replaces every line's method; `default_method` fills lines without one.
+void add_predictions_file(Evaluator& ev, const std::filesystem::path& path, const std::string& label,
+                          const std::string& default_method) {
+  const std::string name = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    Error e = make_error("cannot open predictions file");
+    e.file = name;
+    ev.add_malformed(std::move(e));
+    return;
+  }
+  struct Parsed {
+    std::vector<Prepared> prepared;
+    std::vector<Error> malformed;
+  };
+  std::int64_t last_line = 0;
+  const bool ok = for_each_line_block(
+      in, limits::kMaxRecordBytes, default_parse_threads(),
+      [&](const LineBlock& block) {
+        Parsed out;
+        out.prepared.reserve(block.lines.size());
+        std::size_t hint = 0;
+        for (const LineBlock::Line& l : block.lines) {
+          auto p = parse_prediction_line(block.view(l), l.overlong, name, l.number);
+          if (!p) continue;  // blank
+          if (!*p) {
+            out.malformed.push_back(std::move(p->error()));
+            continue;
+          }
+          Prediction& pred = p->value();
+          if (!label.empty()) pred.method = label;
+          else if (pred.method.empty()) pred.method = default_method;
+          out.prepared.push_back(ev.prepare(pred, hint));
+        }
+        return out;
+      },
+      [&](Parsed&& block) {
+        for (Error& e : block.malformed) ev.add_malformed(std::move(e));
+        for (Prepared& p : block.prepared) {
+          last_line = p.line;
+          ev.place(std::move(p), name);
+        }
+      });
+  if (!ok) {
+    Error e = make_error("read error");
+    e.file = name;
+    e.line = last_line;
+    ev.add_malformed(std::move(e));
+  }
+}
+
+}  // namespace
 
 EvalResult run_eval(const EvalOptions& o) {
   EvalResult result;
@@ -411,24 +621,45 @@ EvalResult run_eval(const EvalOptions& o) {
     result.errors.push_back(make_error("no predictions files given", "PREDICTIONS"));
     return result;
   }
-  LoadedDataset data = read_imdial_file(o.dataset);
-  if (!data.ok()) {
-    result.errors = std::move(data.errors);
+  std::vector<Error> dataset_errors;
+  std::vector<std::int64_t> lines;
+  auto targets = read_targets(o.dataset, lines, dataset_errors);
+  if (!targets) {
+    result.errors.push_back(targets.error());
     return result;
   }
-  std::vector<Prediction> predictions;
-  std::vector<Error> malformed;
+  Evaluator ev(std::move(targets).value(), o);
+  for (std::size_t i : ev.duplicate_ids()) {
+    Error d = make_error("duplicate record id '" + ev.id(i) + "'", "id");
+    d.file = o.dataset.string();
+    d.line = lines[i];
+    dataset_errors.push_back(std::move(d));
+  }
+  if (!dataset_errors.empty()) {
+    // The same messages, in line order, as read_imdial gives.
+    std::stable_sort(dataset_errors.begin(), dataset_errors.end(),
+                     [](const Error& a, const Error& b) { return a.line < b.line; });
+    result.errors = std::move(dataset_errors);
+    return result;
+  }
   for (std::size_t f = 0; f < o.predictions.size(); ++f) {
     const auto& file = o.predictions[f];
-    LoadedPredictions loaded = read_predictions_file(file, o.method);
-    if (!o.labels.empty())
-      for (Prediction& p : loaded.predictions) p.method = o.labels[f];
-    if (predictions.empty()) predictions = std::move(loaded.predictions);
-    else std::move(loaded.predictions.begin(), loaded.predictions.end(), std::back_inserter(predictions));
-    std::move(loaded.errors.begin(), loaded.errors.end(), std::back_inserter(malformed));
+    // Lines without a method take --method or the file name (read_predictions_file's rule).
+    add_predictions_file(ev, file, o.labels.empty() ? std::string() : o.labels[f],
+                         o.method.empty() ? method_from_path(file) : o.method);
   }
-  result = evaluate(data.records, predictions, o, std::move(malformed));
+  result = ev.finish(file_names(o));
   if (result.report && !o.viz_dir.empty()) {
+    // The viz draws whole dialogues, so it reads the files again in full (viz sets are small).
+    LoadedDataset data = read_imdial_file(o.dataset);
+    std::vector<Prediction> predictions;
+    for (std::size_t f = 0; f < o.predictions.size(); ++f) {
+      LoadedPredictions loaded = read_predictions_file(o.predictions[f], o.method);
+      for (Prediction& p : loaded.predictions) {
+        if (!o.labels.empty()) p.method = o.labels[f];
+        predictions.push_back(std::move(p));
+      }
+    }
     VizOptions v;
     v.dir = o.viz_dir;
     v.dataset_file = o.dataset;

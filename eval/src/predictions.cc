@@ -6,6 +6,8 @@
 
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
+#include "imdial/formats/limits.h"
+#include "imdial/formats/lines.h"
 
 namespace imdial::eval {
 namespace {
@@ -91,31 +93,49 @@ Result<Prediction> parse_prediction(std::string_view line, std::string_view file
   if (auto e = o.get("rounds")) {
     JsonArray rounds = r.array(*e, "rounds");
     if (rounds.valid()) {
+      p.rounds.reserve(rounds.size());
       std::size_t i = 0;
       for (simdjson::dom::element re : rounds.raw()) {
-        const std::string path = index_path("rounds", i++);
-        JsonObject ro = r.object(re, path);
-        if (!ro.valid()) break;
+        // Field paths are built only to name a problem: this loop runs millions of times.
+        const std::size_t k = i++;
+        auto path = [&](std::string_view key) { return index_path("rounds", k) + "." + std::string(key); };
+        simdjson::dom::object ro_raw;
+        if (re.get(ro_raw) != simdjson::SUCCESS) {
+          r.object(re, index_path("rounds", k));  // names the type
+          break;
+        }
+        JsonObject ro(r, ro_raw, {}, true);
         PredictedRound round;
         if (auto b = ro.get("box"); !b) {
-          r.fail(ro.path_of("box"), "missing (use null for no prediction)");
-        } else {
-          round.box = read_optional_box(r, *b, ro.path_of("box"));
+          r.fail(path("box"), "missing (use null for no prediction)");
+        } else if (Box fb; fast_box(*b, fb)) {
+          round.box = fb;
+        } else if (!b->is_null()) {
+          round.box = read_optional_box(r, *b, path("box"));
         }
         if (auto c = ro.get("candidates")) {
-          JsonArray cands = r.array(*c, ro.path_of("candidates"));
-          std::size_t j = 0;
-          if (cands.valid())
-            for (simdjson::dom::element ce : cands.raw()) {
+          simdjson::dom::array cands;
+          if (c->get(cands) != simdjson::SUCCESS) {
+            r.array(*c, path("candidates"));
+          } else {
+            round.candidates.reserve(cands.size());
+            std::size_t j = 0;
+            for (simdjson::dom::element ce : cands) {
               Box b;
-              if (!fast_box(ce, b)) b = read_box(r, ce, index_path(ro.path_of("candidates"), j));
+              if (!fast_box(ce, b)) b = read_box(r, ce, index_path(path("candidates"), j));
               ++j;
               if (r.failed()) break;
               round.candidates.push_back(b);
             }
+          }
         }
-        if (auto q = ro.opt_string("question")) round.question = *q;
-        if (auto a = ro.opt_string("answer")) round.answer = *a;
+        for (auto [key, out] : {std::pair{"question", &round.question}, std::pair{"answer", &round.answer}}) {
+          auto t = ro.get(key);
+          if (!t) continue;
+          std::string_view text;
+          if (t->get(text) == simdjson::SUCCESS) out->assign(text);
+          else r.string(*t, path(key));
+        }
         if (r.failed()) break;
         p.rounds.push_back(std::move(round));
       }
@@ -167,23 +187,31 @@ std::string format_prediction(const Prediction& p, std::string_view extra_json) 
   return out;
 }
 
+std::optional<Result<Prediction>> parse_prediction_line(std::string_view line, bool overlong, std::string_view file,
+                                                        std::int64_t line_number) {
+  if (overlong)
+    return Result<Prediction>(located(
+        make_error("line longer than the limit of " + std::to_string(limits::kMaxRecordBytes) + " bytes"), file, line_number));
+  if (is_blank_line(line)) return std::nullopt;
+  return parse_prediction(line, file, line_number);
+}
+
 LoadedPredictions read_predictions(std::istream& in, std::string_view name, std::string_view default_method) {
   LoadedPredictions out;
-  std::string line;
-  std::int64_t n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    auto p = parse_prediction(line, name, n);
-    if (!p) {
-      out.errors.push_back(std::move(p.error()));
+  LineReader lines(in, limits::kMaxRecordBytes);
+  std::string_view line;
+  bool overlong = false;
+  while (lines.next(line, overlong)) {
+    auto p = parse_prediction_line(line, overlong, name, lines.line_number());
+    if (!p) continue;
+    if (!*p) {
+      out.errors.push_back(std::move(p->error()));
       continue;
     }
-    if (p->method.empty()) p->method = std::string(default_method);
-    out.predictions.push_back(std::move(p).value());
+    if ((*p)->method.empty()) (*p)->method = std::string(default_method);
+    out.predictions.push_back(std::move(*p).value());
   }
-  if (in.bad()) out.errors.push_back(located(make_error("read error"), name, n));
+  if (lines.bad()) out.errors.push_back(located(make_error("read error"), name, lines.line_number()));
   return out;
 }
 

@@ -395,41 +395,20 @@ std::string format_imdial_record(const Record& rec) {
 }
 
 ImdialReader::ImdialReader(std::istream& in, std::string name, ReadOptions options)
-    : in_(in), name_(std::move(name)), options_(options) {}
-
-// Reads one line into `line` without its '\n', keeping at most `max` bytes (the rest of an overlong
-// line is consumed and dropped). Returns false at the end of the input; `overlong` says whether
-// bytes were dropped.
-static bool read_bounded_line(std::istream& in, std::string& line, std::size_t max, bool& overlong) {
-  line.clear();
-  overlong = false;
-  std::streambuf* sb = in.rdbuf();
-  bool any = false;
-  for (;;) {
-    int c = sb->sbumpc();
-    if (c == std::char_traits<char>::eof()) {
-      in.setstate(std::ios::eofbit);
-      return any;
-    }
-    any = true;
-    if (c == '\n') return true;
-    if (line.size() < max) line.push_back(static_cast<char>(c));
-    else overlong = true;
-  }
-}
+    : lines_(in, limits::kMaxRecordBytes), name_(std::move(name)), options_(options) {}
 
 bool ImdialReader::next(Record& record) {
+  std::string_view text;
   bool overlong = false;
-  while (read_bounded_line(in_, buffer_, limits::kMaxRecordBytes, overlong)) {
-    ++line_;
+  while (lines_.next(text, overlong)) {
+    line_ = lines_.line_number();
     if (overlong) {
       Error e = make_error("record longer than the limit of " + std::to_string(limits::kMaxRecordBytes) + " bytes");
       errors_.push_back(located(std::move(e), name_, line_));
       continue;
     }
-    if (!buffer_.empty() && buffer_.back() == '\r') buffer_.pop_back();
-    if (buffer_.find_first_not_of(" \t") == std::string::npos) continue;  // blank line: no record
-    auto rec = parse_imdial_record(buffer_, options_, name_, line_);
+    if (is_blank_line(text)) continue;  // no record
+    auto rec = parse_imdial_record(text, options_, name_, line_);
     if (!rec) {
       errors_.push_back(std::move(rec.error()));
       continue;
@@ -442,7 +421,7 @@ bool ImdialReader::next(Record& record) {
     record = std::move(rec).value();
     return true;
   }
-  if (in_.bad()) {
+  if (lines_.bad()) {
     Error e = make_error("read error");
     errors_.push_back(located(std::move(e), name_, line_));
   }

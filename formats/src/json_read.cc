@@ -102,14 +102,40 @@ bool FieldReader::boolean(element e, const std::string& path) {
   return b;
 }
 
+// The common, well-typed case without building a field path; false sends the caller to the
+// FieldReader function that names the path and the problem.
+namespace {
+bool fast_string(element e, std::string& out) {
+  std::string_view s;
+  if (e.get(s) != simdjson::SUCCESS) return false;
+  out.assign(s.data(), s.size());
+  return true;
+}
+bool fast_number(element e, double& out) { return e.is_number() && e.get(out) == simdjson::SUCCESS; }
+bool fast_integer(element e, std::int64_t& out) { return e.get(out) == simdjson::SUCCESS; }
+}  // namespace
+
 bool JsonObject::has(std::string_view key) {
   if (!valid()) return false;
   element e;
   return o_.at_key(key).get(e) == simdjson::SUCCESS;
 }
 
+void JsonObject::remember(std::string_view key) {
+  if (known_count_ < known_inline_.size()) known_inline_[known_count_] = key;
+  else known_more_.push_back(key);
+  ++known_count_;
+}
+
+bool JsonObject::known(std::string_view key) const {
+  const std::size_t inline_count = std::min(known_count_, known_inline_.size());
+  for (std::size_t i = 0; i < inline_count; ++i)
+    if (known_inline_[i] == key) return true;
+  return std::find(known_more_.begin(), known_more_.end(), key) != known_more_.end();
+}
+
 std::optional<element> JsonObject::get(std::string_view key) {
-  known_.push_back(key);
+  remember(key);
   if (!valid()) return std::nullopt;
   element e;
   if (o_.at_key(key).get(e) != simdjson::SUCCESS) return std::nullopt;
@@ -127,12 +153,15 @@ element JsonObject::required(std::string_view key) {
 
 std::string JsonObject::string(std::string_view key) {
   element e = required(key);
-  return valid() ? r_->string(e, path_of(key)) : std::string();
+  if (!valid()) return {};
+  if (std::string s; fast_string(e, s)) return s;
+  return r_->string(e, path_of(key));
 }
 
 std::optional<std::string> JsonObject::opt_string(std::string_view key) {
   auto e = get(key);
   if (!e) return std::nullopt;
+  if (std::string s; valid() && fast_string(*e, s)) return s;
   std::string s = r_->string(*e, path_of(key));
   if (!valid()) return std::nullopt;
   return s;
@@ -140,12 +169,15 @@ std::optional<std::string> JsonObject::opt_string(std::string_view key) {
 
 double JsonObject::number(std::string_view key) {
   element e = required(key);
-  return valid() ? r_->number(e, path_of(key)) : 0;
+  if (!valid()) return 0;
+  if (double d; fast_number(e, d)) return d;
+  return r_->number(e, path_of(key));
 }
 
 std::optional<double> JsonObject::opt_number(std::string_view key) {
   auto e = get(key);
   if (!e) return std::nullopt;
+  if (double d; valid() && fast_number(*e, d)) return d;
   double d = r_->number(*e, path_of(key));
   if (!valid()) return std::nullopt;
   return d;
@@ -153,12 +185,15 @@ std::optional<double> JsonObject::opt_number(std::string_view key) {
 
 std::int64_t JsonObject::integer(std::string_view key) {
   element e = required(key);
-  return valid() ? r_->integer(e, path_of(key)) : 0;
+  if (!valid()) return 0;
+  if (std::int64_t i; fast_integer(e, i)) return i;
+  return r_->integer(e, path_of(key));
 }
 
 std::optional<std::int64_t> JsonObject::opt_integer(std::string_view key) {
   auto e = get(key);
   if (!e) return std::nullopt;
+  if (std::int64_t i; valid() && fast_integer(*e, i)) return i;
   auto i = r_->integer(*e, path_of(key));
   if (!valid()) return std::nullopt;
   return i;
@@ -187,7 +222,7 @@ JsonArray JsonObject::array(std::string_view key) {
 void JsonObject::no_other_keys() {
   if (!valid()) return;
   for (auto field : o_) {
-    if (std::find(known_.begin(), known_.end(), field.key) == known_.end()) {
+    if (!known(field.key)) {
       r_->fail(path_of(field.key), "unknown field");
       return;
     }
@@ -200,7 +235,8 @@ std::vector<int> JsonArray::indices() {
   out.reserve(a_.size());
   std::size_t i = 0;
   for (element e : a_) {
-    auto v = r_->integer(e, index_path(path_, i));
+    std::int64_t v = 0;
+    if (!fast_integer(e, v)) v = r_->integer(e, index_path(path_, i));
     if (r_->failed()) return {};
     if (v < 0 || v > std::numeric_limits<int>::max()) {
       r_->fail(index_path(path_, i), "expected a non-negative index, got " + std::to_string(v));
@@ -215,10 +251,14 @@ std::vector<int> JsonArray::indices() {
 std::vector<double> JsonArray::numbers() {
   std::vector<double> out;
   if (!valid()) return out;
+  out.reserve(a_.size());
   std::size_t i = 0;
   for (element e : a_) {
-    out.push_back(r_->number(e, index_path(path_, i++)));
+    double d = 0;
+    if (!fast_number(e, d)) d = r_->number(e, index_path(path_, i));
+    ++i;
     if (r_->failed()) return {};
+    out.push_back(d);
   }
   return out;
 }
@@ -226,10 +266,14 @@ std::vector<double> JsonArray::numbers() {
 std::vector<std::string> JsonArray::strings() {
   std::vector<std::string> out;
   if (!valid()) return out;
+  out.reserve(a_.size());
   std::size_t i = 0;
   for (element e : a_) {
-    out.push_back(r_->string(e, index_path(path_, i++)));
+    std::string v;
+    if (!fast_string(e, v)) v = r_->string(e, index_path(path_, i));
+    ++i;
     if (r_->failed()) return {};
+    out.push_back(std::move(v));
   }
   return out;
 }

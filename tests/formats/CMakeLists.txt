@@ -5,5 +5,6 @@ imdial_test(test_formats
   imdial_io_test.cc
   atomic_file_test.cc
   hash_test.cc
+  lines_test.cc
 )
 target_link_libraries(test_formats PRIVATE imdial_formats)

@@ -39,6 +39,11 @@ struct Prediction {
 // One line (without '\n') to a Prediction; `file` and `line` locate errors and are stored.
 Result<Prediction> parse_prediction(std::string_view line, std::string_view file = {}, std::int64_t line_number = 0);
 
+// One line as the readers take it (`overlong`: longer than the line limit, from LineReader):
+// nullopt for a blank line, else the prediction or the line's error.
+std::optional<Result<Prediction>> parse_prediction_line(std::string_view line, bool overlong,
+                                                        std::string_view file, std::int64_t line_number);
+
 // The canonical one-line JSON (no trailing '\n'); parse_prediction(format_prediction(p)) == p
 // apart from file/line. `extra_json`, when not empty, is the text of further members
 // ("\"scores\":[...]") appended inside the object, for traces.

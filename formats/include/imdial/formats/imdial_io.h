@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "imdial/formats/error.h"
+#include "imdial/formats/lines.h"
 #include "imdial/formats/record.h"
 
 namespace imdial {
@@ -56,11 +57,10 @@ class ImdialReader {
   std::int64_t line() const { return line_; }
 
  private:
-  std::istream& in_;
+  LineReader lines_;
   std::string name_;
   ReadOptions options_;
   std::int64_t line_ = 0;
-  std::string buffer_;
   std::vector<Error> errors_;
   std::unordered_set<std::string> ids_;  // ids seen so far, when check_unique_ids
 };

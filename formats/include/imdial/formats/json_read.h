@@ -10,6 +10,7 @@
 //   if (r.failed()) return r.error();
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -79,7 +80,13 @@ class JsonObject {
   simdjson::dom::object o_;
   std::string path_;
   bool valid_;
-  std::vector<std::string_view> known_;
+  // Keys asked for, for no_other_keys(); inline because nearly every object has few keys and
+  // readers build millions of these.
+  void remember(std::string_view key);
+  bool known(std::string_view key) const;
+  std::array<std::string_view, 12> known_inline_;
+  std::size_t known_count_ = 0;
+  std::vector<std::string_view> known_more_;
 };
 
 class JsonArray {
