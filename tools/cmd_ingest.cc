@@ -31,6 +31,8 @@ int run_ingest(int argc, char** argv) {
   ls->add_flag("--ignore-unknown", opt.ignore_unknown, "skip (and list) unknown controls and labels instead of failing");
   ls->add_flag("--round", opt.round_pixels, "round box corners to whole pixels (default: exact)");
   ls->add_flag("--strict", strict, "exit 1 when anything was skipped");
+  ls->add_option("--threads", opt.threads, "worker threads (default 0: the hardware's, at most 8); the output is the same")
+      ->check(CLI::Range(0u, 64u));
   ls->add_option("--split", split, "split of tasks whose data has no imdial_split (default unassigned)");
   add_format_option(*ls, format);
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <future>
+#include <memory>
+#include <mutex>
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
@@ -12,6 +15,7 @@
 #include "imdial/formats/image.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
+#include "imdial/formats/ordered_pool.h"
 #include "labelstudio_internal.h"
 
 namespace imdial::converters {
@@ -111,20 +115,66 @@ bool get_string(element e, std::string_view key, std::string& out) {
 
 std::string type_of(element e) { return std::string(json_type_name(e)); }
 
+// Images by resolved path, shared by the worker threads: each image is opened once, by the first
+// thread that needs it, while the others wait for its result.
+class ImageCache {
+ public:
+  Result<ImageInfo> get(const std::filesystem::path& path) {
+    std::promise<Result<ImageInfo>> promise;
+    std::shared_future<Result<ImageInfo>> result;
+    bool mine = false;
+    {
+      std::lock_guard lock(mu_);
+      auto [it, added] = images_.try_emplace(path.string());
+      if (added) {
+        it->second = promise.get_future().share();
+        mine = true;
+      }
+      result = it->second;
+    }
+    if (mine) promise.set_value(read_image_info(path));
+    return result.get();
+  }
+
+ private:
+  std::mutex mu_;
+  std::unordered_map<std::string, std::shared_future<Result<ImageInfo>>> images_;
+};
+
+// A record made by a worker, committed (duplicate check, output, count) in task order by merge().
+struct Emitted {
+  std::string id;
+  std::string line;               // the formatted record
+  std::optional<Record> record;   // with keep_records
+  std::size_t errors_before = 0;  // errors of its batch before it: keeps the report's order
+  std::uint64_t offset = 0;       // its task's, for the duplicate message
+  std::string where;
+};
+
+// What a worker made of one batch of tasks.
+struct BatchResult {
+  IngestReport part;  // counts, skipped items, warnings and errors of these tasks only
+  std::vector<Emitted> emitted;
+  bool stop = false;  // a task could not be parsed: the rest of the file cannot be trusted
+};
+
 class Ingester {
  public:
-  // Records go to `sink` as they are made (the caller commits it only when there are no errors).
-  void set_sink(AtomicFile* sink) { sink_ = sink; }
+  // Each batch's findings go to `rep` and its records to `emitted`.
+  void set_output(IngestReport* rep, std::vector<Emitted>* emitted) {
+    rep_ = rep;
+    emitted_ = emitted;
+  }
 
-  Ingester(const IngestOptions& opt, const LabelStudioMapping& map, std::string file, IngestReport& rep)
-      : opt_(opt), map_(map), file_(std::move(file)), rep_(rep) {
+  Ingester(const IngestOptions& opt, const LabelStudioMapping& map, std::string file, ImageCache& images)
+      : opt_(opt), map_(map), file_(std::move(file)), images_(images) {
     if (!opt_.output.empty()) out_dir_ = std::filesystem::absolute(opt_.output).parent_path();
     else out_dir_ = std::filesystem::current_path();
   }
 
   // False to stop (too many errors).
   bool task(element root, const ls::TaskText& t) {
-    ++rep_.tasks;
+    ++rep_->tasks;
     object o;
     if (root.get(o) != simdjson::SUCCESS) {
       error(t, "task " + std::to_string(t.index), "expected a task object, got " + type_of(root));
@@ -182,7 +232,7 @@ class Ingester {
         for (element p : plist) {
           const std::size_t i = pk++;
           if (!opt_.use_predictions || p.is_number()) {  // snapshot exports list prediction ids only
-            ++rep_.ignored_predictions;
+            ++rep_->ignored_predictions;
             continue;
           }
           Annotation ann;
@@ -197,7 +247,7 @@ class Ingester {
     }
     element drafts;
     if (root.at_key("drafts").get(drafts) == simdjson::SUCCESS && drafts.is_array())
-      rep_.ignored_drafts += drafts.get_array().value_unsafe().size();
+      rep_->ignored_drafts += drafts.get_array().value_unsafe().size();
     if (usable.empty()) {
       std::string why = "no usable annotation";
       if (cancelled || empty)
@@ -225,21 +275,21 @@ class Ingester {
     return more();
   }
 
-  bool more() const { return rep_.errors.size() < opt_.max_errors; }
+  bool more() const { return rep_->errors.size() < opt_.max_errors; }
 
  private:
   void error(const ls::TaskText& t, std::string field, std::string message) {
     Error e = make_error(std::move(message), std::move(field));
     e.file = file_;
     e.offset = static_cast<std::int64_t>(t.offset);
-    rep_.errors.push_back(std::move(e));
+    rep_->errors.push_back(std::move(e));
   }
   void skip(std::string task, std::string annotation, std::string region, std::string reason) {
-    rep_.skipped.push_back({std::move(task), std::move(annotation), std::move(region), std::move(reason)});
+    rep_->skipped.push_back({std::move(task), std::move(annotation), std::move(region), std::move(reason)});
   }
   void warn(const std::string& kind, const std::string& detail) {
-    ++rep_.warnings[kind];
-    if (rep_.warning_details.size() < 100) rep_.warning_details.push_back(detail + ": " + kind);
+    ++rep_->warnings[kind];
+    if (rep_->warning_details.size() < 100) rep_->warning_details.push_back(detail + ": " + kind);
   }
 
   bool read_annotation(element a, const ls::TaskText& t, const std::string& path, bool prediction, Annotation& ann) {
@@ -543,10 +593,7 @@ class Ingester {
 
   // JSON_MIN: one flat record per annotation; single values are bare strings, no region ids.
   bool json_min(element root, const ls::TaskText& t, const std::string& id, element ide) {
-    if (!json_min_seen_) {
-      json_min_seen_ = true;
-      rep_.json_min = true;
-    }
+    rep_->json_min = true;
     const std::string where = "task " + id;
     Annotation ann;
     ann.result = root;
@@ -662,17 +709,10 @@ class Ingester {
   Result<ImageInfo> resolve_image(const std::string& reference, const std::string& field, std::filesystem::path& resolved) {
     auto cands = ls::image_candidates(reference, opt_.images_dir);
     for (const auto& c : cands) {
-      const std::string key = c.string();
-      auto it = images_.find(key);
-      if (it != images_.end()) {
-        resolved = c;
-        return it->second;
-      }
       std::error_code ec;
       if (std::filesystem::is_regular_file(c, ec)) {
-        auto info = read_image_info(c);  // each image opened once
+        auto info = images_.get(c);  // each image opened once
         if (!info) return info.error();
-        images_.emplace(key, *info);
         resolved = c;
         return *info;
       }
@@ -1047,33 +1087,31 @@ class Ingester {
       Error e = *out.error;
       if (e.file.empty()) e.file = file_;
       if (e.offset < 0) e.offset = static_cast<std::int64_t>(t.offset);
-      rep_.errors.push_back(std::move(e));
+      rep_->errors.push_back(std::move(e));
       return;
     }
     if (!out.skip.empty()) {
       skip(task, annotation, "", out.skip);
       return;
     }
-    if (!ids_.insert(out.record->id).second) {
-      error(t, where, "duplicate record id '" + out.record->id +
-                          "' (a task id twice, e.g. one JSON_MIN record per annotation: use --annotations each)");
-      return;
-    }
-    ++rep_.records;
-    if (sink_ && rep_.errors.empty()) sink_->stream() << format_imdial_record(*out.record) << '\n';
-    if (opt_.keep_records) rep_.dataset.push_back(std::move(*out.record));
+    Emitted e;
+    e.id = out.record->id;
+    e.line = format_imdial_record(*out.record);
+    if (opt_.keep_records) e.record = std::move(out.record);
+    e.errors_before = rep_->errors.size();
+    e.offset = t.offset;
+    e.where = where;
+    emitted_->push_back(std::move(e));
   }
 
   const IngestOptions& opt_;
   const LabelStudioMapping& map_;
   std::string file_;
-  IngestReport& rep_;
+  ImageCache& images_;
+  IngestReport* rep_ = nullptr;
+  std::vector<Emitted>* emitted_ = nullptr;
   std::filesystem::path out_dir_;
-  std::unordered_map<std::string, ImageInfo> images_;  // by resolved path: each image opened once
-  std::unordered_map<std::string, ResolvedImage> refs_;  // by reference
-  std::unordered_set<std::string> ids_;
-  AtomicFile* sink_ = nullptr;
-  bool json_min_seen_ = false;
+  std::unordered_map<std::string, ResolvedImage> refs_;  // by reference (this worker's)
   std::string task_id_, ann_id_;  // for listing skipped unknown controls
 };
 
@@ -1103,17 +1141,89 @@ IngestReport run(const IngestOptions& options, std::string_view file,
       return rep;
     }
   }
-  Ingester ing(options, *mapping, std::string(file), rep);
-  ing.set_sink(sink);
-  ls::TaskParser parser;
-  Status st = source([&](const ls::TaskText& t) {
-    auto root = parser.parse(t, file);
-    if (!root) {
-      rep.errors.push_back(root.error());
-      return false;  // the rest of the file cannot be trusted
+  // Tasks are copied into batches of about 4 MiB and ingested on worker threads, each with its
+  // own Ingester and parser; merge() then commits the batches in file order.
+  struct Batch {
+    struct Task {
+      std::size_t begin = 0, size = 0;  // in text
+      std::uint64_t offset = 0;         // in the file
+      std::size_t index = 0;
+    };
+    std::string text;
+    std::vector<Task> tasks;
+  };
+  ImageCache images;
+  const unsigned threads = options.threads == 0 ? default_parse_threads() : options.threads;
+  std::vector<std::unique_ptr<Ingester>> workers;
+  std::vector<ls::TaskParser> parsers(threads);
+  for (unsigned i = 0; i < threads; ++i)
+    workers.push_back(std::make_unique<Ingester>(options, *mapping, std::string(file), images));
+  std::unordered_set<std::string> ids;
+  auto work = [&](Batch& batch, unsigned w) {
+    BatchResult out;
+    workers[w]->set_output(&out.part, &out.emitted);
+    for (const Batch::Task& bt : batch.tasks) {
+      const ls::TaskText t{std::string_view(batch.text).substr(bt.begin, bt.size), bt.offset, bt.index};
+      auto root = parsers[w].parse(t, file);
+      if (!root) {
+        out.part.errors.push_back(root.error());
+        out.stop = true;
+        break;
+      }
+      if (!workers[w]->task(*root, t)) break;  // too many errors in this batch alone
     }
-    return ing.task(*root, t);
+    return out;
+  };
+  auto merge = [&](BatchResult&& b) {
+    auto error = b.part.errors.begin();
+    auto errors_upto = [&](std::size_t n) {
+      for (; error != b.part.errors.begin() + static_cast<std::ptrdiff_t>(n); ++error) rep.errors.push_back(std::move(*error));
+    };
+    for (Emitted& e : b.emitted) {
+      errors_upto(e.errors_before);
+      if (!ids.insert(e.id).second) {
+        Error d = make_error("duplicate record id '" + e.id +
+                                 "' (a task id twice, e.g. one JSON_MIN record per annotation: use --annotations each)",
+                             e.where);
+        d.file = std::string(file);
+        d.offset = static_cast<std::int64_t>(e.offset);
+        rep.errors.push_back(std::move(d));
+        continue;
+      }
+      ++rep.records;
+      if (sink && rep.errors.empty()) sink->stream() << e.line << '\n';
+      if (options.keep_records) rep.dataset.push_back(std::move(*e.record));
+    }
+    errors_upto(b.part.errors.size());
+    rep.tasks += b.part.tasks;
+    rep.json_min = rep.json_min || b.part.json_min;
+    rep.ignored_predictions += b.part.ignored_predictions;
+    rep.ignored_drafts += b.part.ignored_drafts;
+    std::move(b.part.skipped.begin(), b.part.skipped.end(), std::back_inserter(rep.skipped));
+    for (const auto& [kind, n] : b.part.warnings) rep.warnings[kind] += n;
+    for (std::string& d : b.part.warning_details)
+      if (rep.warning_details.size() < 100) rep.warning_details.push_back(std::move(d));
+    if (rep.errors.size() >= options.max_errors) {
+      rep.errors.resize(options.max_errors);
+      return false;
+    }
+    return !b.stop;
+  };
+  OrderedPool<Batch, BatchResult> pool(threads, work, merge);
+  Batch batch;
+  Status st = source([&](const ls::TaskText& t) {
+    batch.tasks.push_back({batch.text.size(), t.text.size(), t.offset, t.index});
+    batch.text.append(t.text);
+    if (batch.text.size() >= (4u << 20)) {
+      pool.submit(std::move(batch));
+      batch = pool.recycle();
+      batch.text.clear();
+      batch.tasks.clear();
+    }
+    return !pool.stopped();
   });
+  if (!batch.tasks.empty()) pool.submit(std::move(batch));
+  pool.finish();
   if (!st) rep.errors.push_back(st.error());
   if (rep.json_min)
     rep.warnings["JSON_MIN export: region ids, relations and per-region links are not in this format"] = 1;

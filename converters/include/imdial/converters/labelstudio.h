@@ -110,6 +110,9 @@ struct IngestOptions {
   // Also return the records in IngestReport::dataset. The command turns this off: the records then
   // stream to the output's temporary file, so memory does not grow with the export.
   bool keep_records = true;
+  // Worker threads for parsing and assembling tasks (0 = the hardware's, at most 8). Results are
+  // committed in file order, so the output and the report do not depend on it.
+  unsigned threads = 0;
   Status check() const;
 };
 
