@@ -1,6 +1,8 @@
 // The OG pipeline. This is the one translation unit with PCL's heavy templates
 // (SACSegmentation), so the rest of grasp/ compiles without them.
 #include <algorithm>
+#include <array>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -150,6 +152,213 @@ void grasp_from_points(OgResult& r, const std::vector<Eigen::Vector3d>& pts, con
   g.orientation = Eigen::Quaterniond(rot).normalized();
 }
 
+// Step 4: segmentation of the box's above-table points and the choice of the clusters that
+// explain the box. `above` holds the box's above-table points; returns indices into it.
+struct Selection {
+  std::vector<std::size_t> keep;
+  std::size_t clusters = 0;
+};
+
+std::uint64_t voxel_key(std::int64_t kx, std::int64_t ky, std::int64_t kz) {
+  return (static_cast<std::uint64_t>(kx & 0x1fffff) << 42) | (static_cast<std::uint64_t>(ky & 0x1fffff) << 21) |
+         static_cast<std::uint64_t>(kz & 0x1fffff);
+}
+
+Selection segment_and_select(const OrganizedCloud& cloud, const PixelRect& rect, const BoxPoints& above, const Plane& table,
+                             const OgParams& prm) {
+  Selection out;
+  // The context ring: above-table points in a margin around the box. The target stops at the box
+  // border; an occluder in front of it or a neighbour leaning into the box goes on beyond it.
+  BoxPoints ring;
+  const int mu = static_cast<int>(std::ceil(prm.context_margin * (rect.u1 - rect.u0)));
+  const int mv = static_cast<int>(std::ceil(prm.context_margin * (rect.v1 - rect.v0)));
+  if (mu > 0 || mv > 0) {
+    const int U0 = std::max(0, rect.u0 - mu), U1 = std::min(cloud.width, rect.u1 + mu);
+    const int V0 = std::max(0, rect.v0 - mv), V1 = std::min(cloud.height, rect.v1 + mv);
+    for (int v = V0; v < V1; ++v)
+      for (int u = U0; u < U1; ++u) {
+        if (v >= rect.v0 && v < rect.v1 && u == rect.u0) {
+          u = rect.u1 - 1;  // skip the box itself
+          continue;
+        }
+        const std::uint32_t i = static_cast<std::uint32_t>(v) * cloud.width + u;
+        const auto& p = cloud.points[i];
+        if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) continue;
+        const Eigen::Vector3d q = p.cast<double>();
+        if (table.signed_distance(q) <= prm.above_table) continue;
+        ring.index.push_back(i);
+        ring.point.push_back(q);
+      }
+  }
+  const std::size_t n_box = above.point.size(), n_all = n_box + ring.point.size();
+  auto point = [&](std::size_t i) -> const Eigen::Vector3d& { return i < n_box ? above.point[i] : ring.point[i - n_box]; };
+
+  // Voxel grid with the point -> voxel map kept, so clusters map back to pixels.
+  std::unordered_map<std::uint64_t, std::uint32_t> voxel_of_key;
+  voxel_of_key.reserve(n_all / 4 + 16);
+  std::vector<std::uint32_t> voxel_of_point(n_all);
+  std::vector<Eigen::Vector3d> sum;
+  std::vector<std::uint32_t> n_in, n_out;  // points inside the box / in the ring
+  std::vector<std::array<std::int64_t, 3>> cell;
+  const double inv = 1.0 / prm.voxel;
+  for (std::size_t i = 0; i < n_all; ++i) {
+    const Eigen::Vector3d& p = point(i);
+    const std::int64_t kx = static_cast<std::int64_t>(std::floor(p.x() * inv));
+    const std::int64_t ky = static_cast<std::int64_t>(std::floor(p.y() * inv));
+    const std::int64_t kz = static_cast<std::int64_t>(std::floor(p.z() * inv));
+    auto [it, fresh] = voxel_of_key.try_emplace(voxel_key(kx, ky, kz), static_cast<std::uint32_t>(sum.size()));
+    if (fresh) {
+      sum.push_back(Eigen::Vector3d::Zero());
+      n_in.push_back(0);
+      n_out.push_back(0);
+      cell.push_back({kx, ky, kz});
+    }
+    sum[it->second] += p;
+    ++(i < n_box ? n_in : n_out)[it->second];
+    voxel_of_point[i] = it->second;
+  }
+  const std::size_t nv = sum.size();
+  std::vector<Eigen::Vector3d> centre(nv);
+  for (std::size_t k = 0; k < nv; ++k) centre[k] = sum[k] / double(n_in[k] + n_out[k]);
+
+  // Grid neighbours (26-neighbourhood, each pair once). A hash-grid search instead of PCL's
+  // kd-tree EuclideanClusterExtraction, which took 20-30 ms on the same voxels here.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  pairs.reserve(nv * 6);
+  for (std::size_t k = 0; k < nv; ++k) {
+    const auto& c = cell[k];
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx < 0 || (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0)))) continue;
+          auto it = voxel_of_key.find(voxel_key(c[0] + dx, c[1] + dy, c[2] + dz));
+          if (it != voxel_of_key.end()) pairs.emplace_back(static_cast<std::uint32_t>(k), it->second);
+        }
+  }
+
+  // Concave creases. Voxel normals by PCA over the 3x3x3 neighbourhood, oriented towards the
+  // camera; two neighbouring voxels whose normals differ by more than concave_angle_deg and turn
+  // towards each other, (n_a - n_b) . (c_a - c_b) < 0, meet at a concave crease (a valley: where
+  // a box stands on another or leans against it; the edges of one convex object are convex). Both
+  // are marked: a band two voxels wide that cuts the surface along the crease. A single
+  // pairwise link test is not enough, since the normals turn gradually across a crease and the
+  // clusters leak around any gap in the cut.
+  std::vector<char> crease(nv, 0);
+  if (prm.concave_angle_deg > 0) {
+    std::vector<Eigen::Vector3d> s1(nv, Eigen::Vector3d::Zero());
+    std::vector<Eigen::Matrix3d> s2(nv, Eigen::Matrix3d::Zero());
+    std::vector<int> cnt(nv, 1);  // the voxel itself, at offset 0
+    for (const auto& [a, b] : pairs) {
+      const Eigen::Vector3d d = centre[b] - centre[a];
+      const Eigen::Matrix3d dd = d * d.transpose();
+      s1[a] += d, s2[a] += dd, ++cnt[a];
+      s1[b] -= d, s2[b] += dd, ++cnt[b];
+    }
+    std::vector<Eigen::Vector3d> normal(nv, Eigen::Vector3d::Zero());  // zero: too few neighbours
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    for (std::size_t k = 0; k < nv; ++k) {
+      if (cnt[k] < 5) continue;
+      const Eigen::Vector3d m = s1[k] / cnt[k];
+      es.computeDirect(s2[k] / cnt[k] - m * m.transpose());
+      normal[k] = es.eigenvectors().col(0);
+      if (normal[k].dot(centre[k]) > 0) normal[k] = -normal[k];
+    }
+    const double cos_c = std::cos(prm.concave_angle_deg * M_PI / 180);
+    for (const auto& [a, b] : pairs) {
+      if (normal[a].isZero() || normal[b].isZero() || normal[a].dot(normal[b]) >= cos_c) continue;
+      if ((normal[a] - normal[b]).dot(centre[a] - centre[b]) < 0) crease[a] = crease[b] = 1;
+    }
+  }
+  // Links: grid neighbours with centres within cluster_tolerance. Clusters are formed from the
+  // box's voxels off the creases; the crease and ring voxels are reached afterwards by growth.
+  const double tol2 = prm.cluster_tolerance * prm.cluster_tolerance;
+  std::vector<std::uint32_t> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::vector<std::uint32_t> deg(nv + 1, 0), adj;  // adjacency of the links (CSR)
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
+  links.reserve(pairs.size());
+  for (const auto& [a, b] : pairs) {
+    if ((centre[a] - centre[b]).squaredNorm() > tol2) continue;
+    links.emplace_back(a, b);
+    if (n_in[a] > 0 && n_in[b] > 0 && !crease[a] && !crease[b]) {
+      const auto x = find(a), y = find(b);
+      if (x != y) parent[x] = y;
+    }
+    ++deg[a + 1], ++deg[b + 1];
+  }
+  for (std::size_t k = 0; k < nv; ++k) deg[k + 1] += deg[k];
+  adj.resize(deg[nv]);
+  {
+    std::vector<std::uint32_t> fill(deg.begin(), deg.end() - 1);
+    for (const auto& [a, b] : links) adj[fill[a]++] = b, adj[fill[b]++] = a;
+  }
+
+  // Clusters of the box voxels; drop those below min_cluster_voxels.
+  std::vector<int> cluster_of_voxel(nv, -1), root_cluster(nv, -1);
+  std::vector<int> box_voxels;
+  for (std::size_t k = 0; k < nv; ++k) {
+    if (n_in[k] == 0 || crease[k]) continue;
+    const auto root = find(static_cast<std::uint32_t>(k));
+    if (root_cluster[root] < 0) {
+      root_cluster[root] = static_cast<int>(box_voxels.size());
+      box_voxels.push_back(0);
+    }
+    cluster_of_voxel[k] = root_cluster[root];
+    ++box_voxels[cluster_of_voxel[k]];
+  }
+  std::vector<int> renum(box_voxels.size(), -1);
+  int nclusters = 0;
+  for (std::size_t c = 0; c < box_voxels.size(); ++c)
+    if (box_voxels[c] >= prm.min_cluster_voxels) renum[c] = nclusters++;
+  for (auto& c : cluster_of_voxel)
+    if (c >= 0) c = renum[c];
+  out.clusters = static_cast<std::size_t>(nclusters);
+  if (nclusters == 0) return out;
+
+  // Grow the clusters into the ring along the links (breadth first, the first to arrive owns a
+  // voxel), so that each cluster's continuation outside the box is measured without merging.
+  std::vector<std::uint32_t> queue;
+  for (std::size_t k = 0; k < nv; ++k)
+    if (cluster_of_voxel[k] >= 0) queue.push_back(static_cast<std::uint32_t>(k));
+  for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+    const std::uint32_t k = queue[qi];
+    if (crease[k]) continue;  // a crease voxel joins the cluster next to it, growth stops there
+    for (std::uint32_t e = deg[k]; e < deg[k + 1]; ++e) {
+      const std::uint32_t j = adj[e];
+      if (cluster_of_voxel[j] >= 0 || (n_in[j] > 0 && !crease[j])) continue;
+      cluster_of_voxel[j] = cluster_of_voxel[k];
+      queue.push_back(j);
+    }
+  }
+  // Per cluster: points inside the box and points outside it (the spill).
+  std::vector<double> in(nclusters, 0), spill(nclusters, 0);
+  for (std::size_t k = 0; k < nv; ++k) {
+    const int c = cluster_of_voxel[k];
+    if (c < 0) continue;
+    in[c] += n_in[k];
+    spill[c] += n_out[k];
+  }
+  // The cluster that explains the box: the most points inside it, less those outside it.
+  int best = 0;
+  for (int c = 1; c < nclusters; ++c)
+    if (in[c] - prm.spill_weight * spill[c] > in[best] - prm.spill_weight * spill[best]) best = c;
+  // Fragments of the target (split by holes, an occluder or a crease) stay inside the box; other
+  // objects go on outside it.
+  std::vector<char> take(nclusters, 0);
+  take[best] = 1;
+  for (int c = 0; c < nclusters; ++c)
+    if (spill[c] <= prm.fragment_spill_max * in[c] && in[c] >= prm.fragment_min_share * in[best]) take[c] = 1;
+  for (std::size_t i = 0; i < n_box; ++i) {
+    const int c = cluster_of_voxel[voxel_of_point[i]];
+    if (c >= 0 && take[c]) out.keep.push_back(i);
+  }
+  return out;
+}
+
 }  // namespace
 
 Status TableParams::check() const {
@@ -166,6 +375,11 @@ Status OgParams::check() const {
   if (!(voxel > 0)) return make_error("must be > 0", "voxel");
   if (!(cluster_tolerance > 0)) return make_error("must be > 0", "cluster_tolerance");
   if (min_cluster_voxels < 1) return make_error("must be >= 1", "min_cluster_voxels");
+  if (!(concave_angle_deg >= 0 && concave_angle_deg < 180)) return make_error("must be in [0, 180)", "concave_angle_deg");
+  if (!(context_margin >= 0 && context_margin <= 2)) return make_error("must be in [0, 2]", "context_margin");
+  if (!(spill_weight >= 0)) return make_error("must be >= 0", "spill_weight");
+  if (!(fragment_spill_max >= 0)) return make_error("must be >= 0", "fragment_spill_max");
+  if (!(fragment_min_share >= 0 && fragment_min_share <= 1)) return make_error("must be in [0, 1]", "fragment_min_share");
   if (!(max_opening > 0)) return make_error("must be > 0", "max_opening");
   if (!(finger_margin >= 0)) return make_error("must be >= 0", "finger_margin");
   if (!(height_quantile > 0 && height_quantile <= 1)) return make_error("must be in (0, 1]", "height_quantile");
@@ -289,113 +503,12 @@ OgResult run_og(const OrganizedCloud& cloud, const Box& box, const Plane& table,
     std::iota(keep.begin(), keep.end(), 0);
     r.clusters = 1;
   } else {
-    // Voxel grid with the point -> voxel map kept, so clusters map back to pixels.
-    std::unordered_map<std::uint64_t, std::uint32_t> voxel_of_key;
-    std::vector<std::uint32_t> voxel_of_point(above.point.size());
-    std::vector<Eigen::Vector3d> sum;
-    std::vector<int> count;
-    const double inv = 1.0 / prm.voxel;
-    for (std::size_t i = 0; i < above.point.size(); ++i) {
-      const Eigen::Vector3d& p = above.point[i];
-      const auto kx = static_cast<std::int64_t>(std::floor(p.x() * inv)) & 0x1fffff;
-      const auto ky = static_cast<std::int64_t>(std::floor(p.y() * inv)) & 0x1fffff;
-      const auto kz = static_cast<std::int64_t>(std::floor(p.z() * inv)) & 0x1fffff;
-      const std::uint64_t key = (static_cast<std::uint64_t>(kx) << 42) | (static_cast<std::uint64_t>(ky) << 21) | static_cast<std::uint64_t>(kz);
-      auto [it, fresh] = voxel_of_key.try_emplace(key, static_cast<std::uint32_t>(sum.size()));
-      if (fresh) {
-        sum.push_back(Eigen::Vector3d::Zero());
-        count.push_back(0);
-      }
-      sum[it->second] += p;
-      ++count[it->second];
-      voxel_of_point[i] = it->second;
-    }
-    // Euclidean clustering of the voxel centres: two voxels are linked when they are grid
-    // neighbours (26-neighbourhood) and their centres are within cluster_tolerance. A hash-grid
-    // neighbour search instead of PCL's kd-tree EuclideanClusterExtraction, which took 20-30 ms
-    // on the same voxels here (grasp/README.md).
-    const std::size_t nv = sum.size();
-    std::vector<Eigen::Vector3d> centre(nv);
-    for (std::size_t k = 0; k < nv; ++k) centre[k] = sum[k] / count[k];
-    std::vector<std::uint32_t> parent(nv);
-    std::iota(parent.begin(), parent.end(), 0u);
-    auto find = [&](std::uint32_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    const double tol2 = prm.cluster_tolerance * prm.cluster_tolerance;
-    for (const auto& [key, k] : voxel_of_key) {
-      const std::int64_t kx = (key >> 42) & 0x1fffff, ky = (key >> 21) & 0x1fffff, kz = key & 0x1fffff;
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            if (dx < 0 || (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0)))) continue;  // each pair once
-            const std::uint64_t nk = (static_cast<std::uint64_t>((kx + dx) & 0x1fffff) << 42) |
-                                     (static_cast<std::uint64_t>((ky + dy) & 0x1fffff) << 21) |
-                                     static_cast<std::uint64_t>((kz + dz) & 0x1fffff);
-            auto it = voxel_of_key.find(nk);
-            if (it == voxel_of_key.end() || (centre[k] - centre[it->second]).squaredNorm() > tol2) continue;
-            const auto a = find(k), b = find(it->second);
-            if (a != b) parent[a] = b;
-          }
-    }
-    std::vector<int> root_cluster(nv, -1), cluster_of_voxel(nv, -1);
-    std::vector<int> voxels_in;
-    for (std::size_t k = 0; k < nv; ++k) {
-      const auto root = find(static_cast<std::uint32_t>(k));
-      if (root_cluster[root] < 0) {
-        root_cluster[root] = static_cast<int>(voxels_in.size());
-        voxels_in.push_back(0);
-      }
-      cluster_of_voxel[k] = root_cluster[root];
-      ++voxels_in[cluster_of_voxel[k]];
-    }
-    // Drop clusters below min_cluster_voxels; renumber the rest.
-    std::vector<int> renum(voxels_in.size(), -1);
-    int nclusters = 0;
-    for (std::size_t c = 0; c < voxels_in.size(); ++c)
-      if (voxels_in[c] >= prm.min_cluster_voxels) renum[c] = nclusters++;
-    for (auto& c : cluster_of_voxel) c = renum[c];
-    r.clusters = static_cast<std::size_t>(nclusters);
-    if (nclusters == 0)
+    Selection sel = segment_and_select(cloud, rect, above, table, prm);
+    r.clusters = sel.clusters;
+    if (sel.clusters == 0)
       return done(fail(r, Failure::kNoCluster, "no cluster of at least " + std::to_string(prm.min_cluster_voxels) + " voxels"));
-    // Score each cluster by how well its pixels explain the box.
-    struct Stat {
-      int u0 = INT32_MAX, v0 = INT32_MAX, u1 = -1, v1 = -1;
-      std::size_t n = 0;
-    };
-    std::vector<Stat> st(static_cast<std::size_t>(nclusters));
-    for (std::size_t i = 0; i < above.point.size(); ++i) {
-      const int c = cluster_of_voxel[voxel_of_point[i]];
-      if (c < 0) continue;
-      const int u = static_cast<int>(above.index[i] % cloud.width), v = static_cast<int>(above.index[i] / cloud.width);
-      Stat& s = st[c];
-      s.u0 = std::min(s.u0, u), s.v0 = std::min(s.v0, v), s.u1 = std::max(s.u1, u + 1), s.v1 = std::max(s.v1, v + 1);
-      ++s.n;
-    }
-    const Box pixels{double(rect.u0), double(rect.v0), double(rect.u1), double(rect.v1)};
-    int best = -1;
-    double best_score = -1;
-    for (std::size_t c = 0; c < st.size(); ++c) {
-      const Box cb{double(st[c].u0), double(st[c].v0), double(st[c].u1), double(st[c].v1)};
-      const double score = iou(cb, pixels) + static_cast<double>(st[c].n) / above.point.size();
-      if (score > best_score) best_score = score, best = static_cast<int>(c);
-    }
-    // Fragments of the target (split by holes or an occluder) lie inside the box; other objects
-    // enter it across its border. Also keep clusters that stay clear of the border.
-    std::vector<char> take(st.size(), 0);
-    take[best] = 1;
-    const int m = prm.fragment_border_px;
-    for (std::size_t c = 0; c < st.size(); ++c)
-      if (m > 0 && st[c].u0 >= rect.u0 + m && st[c].v0 >= rect.v0 + m && st[c].u1 <= rect.u1 - m && st[c].v1 <= rect.v1 - m &&
-          st[c].n * 10 >= st[best].n)
-        take[c] = 1;
-    for (std::size_t i = 0; i < above.point.size(); ++i) {
-      const int c = cluster_of_voxel[voxel_of_point[i]];
-      if (c >= 0 && take[c]) keep.push_back(i);
-    }
+    keep = std::move(sel.keep);
   }
-
   std::vector<Eigen::Vector3d> pts;
   pts.reserve(keep.size());
   r.kept.reserve(keep.size());

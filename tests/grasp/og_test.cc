@@ -69,6 +69,95 @@ TEST(Og, ClutterKeepsTheTargetNotTheDistractor) {
   EXPECT_GE(ours.clusters, 2u);
 }
 
+// Share of the kept points that carry `label`, and how many of the object's pixels were kept.
+struct Purity {
+  double precision = 0;
+  std::size_t kept_of_object = 0;
+};
+Purity purity(const OgResult& o, const OrganizedCloud& c, std::uint32_t label) {
+  Purity p;
+  for (auto i : o.kept) p.kept_of_object += c.labels[i] == label;
+  p.precision = o.kept.empty() ? 0 : static_cast<double>(p.kept_of_object) / o.kept.size();
+  return p;
+}
+
+SceneObject box_object(const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector2d& at, std::array<std::uint8_t, 3> col,
+                       double z = 0) {
+  SceneObject o;
+  o.name = name;
+  o.mesh = make_box(size);
+  o.position = at;
+  o.color = col;
+  o.z_offset = z;
+  return o;
+}
+
+// learn28-like: a tall post stands in front of a long low box and splits its image in two. In
+// the target's box the post's cluster is as large as either half of the target, but it goes on
+// above and below the box; the two halves stay inside it.
+TEST(Og, OccluderOverflowingTheBoxIsNotTheTarget) {
+  SynthScene s;
+  s.objects.push_back(box_object("target", {0.18, 0.06, 0.07}, {0, 0}, {200, 60, 40}));
+  s.objects.push_back(box_object("post", {0.05, 0.04, 0.22}, {0, -0.10}, {40, 90, 200}));
+  s.noise.seed = 5;
+  const RenderedScene r = render_scene(s);
+  const ObjectTruth& t = r.objects[0];
+  ASSERT_GT(t.pixels, 1000u);
+  OgResult o = run_og(r.cloud, t.box);
+  ASSERT_TRUE(o.localised()) << o.detail;
+  const Purity p = purity(o, r.cloud, t.label);
+  EXPECT_GT(p.precision, 0.98);
+  EXPECT_GT(static_cast<double>(p.kept_of_object) / t.pixels, 0.8);  // both halves
+  EXPECT_LT(mm(o.centroid, t.visible_centroid), 10.0);
+  // Without the context ring only the largest cluster (and its fragments) can be chosen: the
+  // post, or one half of the target.
+  OgParams blind;
+  blind.context_margin = 0;
+  OgResult b = run_og(r.cloud, t.box, blind);
+  ASSERT_TRUE(b.localised()) << b.detail;
+  EXPECT_GT(mm(b.centroid, t.visible_centroid), 30.0);
+}
+
+// Two touching boxes of different heights, one standing on the other: no depth jump where the
+// upper box's front face meets the lower box's top face, only a concave crease. Each box's box
+// holds part of the other.
+TEST(Og, StackedBoxesAreCutAtTheConcaveCrease) {
+  for (double azimuth : {0.0, 35.0}) {
+    auto s = preset_scene("stacked");
+    ASSERT_TRUE(s.ok());
+    s->camera.azimuth_deg = azimuth;
+    s->noise.seed = 7;
+    const RenderedScene r = render_scene(*s);
+    for (const ObjectTruth& t : r.objects) {
+      SCOPED_TRACE(t.name + " azimuth " + std::to_string(azimuth));
+      OgResult o = run_og(r.cloud, t.box);
+      ASSERT_TRUE(o.localised()) << o.detail;
+      const Purity p = purity(o, r.cloud, t.label);
+      EXPECT_GT(p.precision, 0.97);
+      EXPECT_GT(static_cast<double>(p.kept_of_object) / t.pixels, 0.8);
+      EXPECT_LT(mm(o.centroid, t.visible_centroid), 8.0);
+      EXPECT_NEAR(o.height, t.height, 0.01);
+      OgParams uncut;
+      uncut.concave_angle_deg = 0;
+      OgResult u = run_og(r.cloud, t.box, uncut);
+      ASSERT_TRUE(u.localised()) << u.detail;
+      // Uncut, the lower box's cluster takes in the upper box's lower part (precision ~0.67 here).
+      if (t.name == "bottom") {
+        EXPECT_LT(purity(u, r.cloud, t.label).precision, 0.85);
+      }
+    }
+  }
+}
+
+TEST(Og, SegmentationParametersAreChecked) {
+  OgParams p;
+  p.concave_angle_deg = 180;
+  EXPECT_EQ(p.check().error().str(), "concave_angle_deg: must be in [0, 180)");
+  p = OgParams{};
+  p.context_margin = -0.1;
+  EXPECT_EQ(p.check().error().str(), "context_margin: must be in [0, 2]");
+}
+
 TEST(Og, RoundCanCentreAndUndefinedYaw) {
   const RenderedScene r = render("round");
   const ObjectTruth& t = r.objects[0];

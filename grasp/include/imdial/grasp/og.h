@@ -5,9 +5,11 @@
 //      explicit threshold and iteration cap, SACMODEL_PERPENDICULAR_PLANE around an axis prior);
 //   2. the box's pixels -> points; invalid (NaN) points dropped;
 //   3. points on or below the table (signed distance <= above_table) removed;
-//   4. voxel downsampling, then Euclidean clustering of the voxels (PCL), and the cluster that
-//      best explains the box kept (score: IoU of the cluster's pixel bounding box with the box,
-//      plus the share of the box's above-table pixels it holds);
+//   4. voxel downsampling (the box plus a context ring around it), Euclidean clustering of the
+//      voxels cut at concave creases (touching or stacked objects), and the clusters that best
+//      explain the box kept: the one with the most points in the box less twice its spill
+//      (points outside the box: an occluder or a neighbour goes on beyond the box, the target
+//      does not), plus fragments of the target that stay inside the box;
 //   5. centroid = mean of the kept points (the paper's rule; biased towards the camera since only
 //      visible faces are seen) and grasp_point = the centre of the kept points' footprint on the
 //      table (PCA-aligned bounding rectangle) raised by half the object's height;
@@ -61,9 +63,20 @@ struct OgParams {
   double cluster_tolerance = 0.009;  // Euclidean clustering distance between voxel centres (m)
   int min_cluster_voxels = 5;   // smaller clusters are noise
   bool cluster = true;          // false: keep every above-table point (ablation)
-  // Also keep clusters at least this far (px) inside the box border and >= 10% of the best
-  // cluster: fragments of the target split by holes or an occluder. 0 = best cluster only.
-  int fragment_border_px = 3;
+  // Concave creases cut the clusters: voxels whose normal and a neighbour's differ by more than
+  // this (deg) and turn towards each other (a valley: a box standing on or leaning against
+  // another; one convex object has no valleys). 0 = plain Euclidean clustering.
+  double concave_angle_deg = 20;
+  // Each side of the box is widened by this share of the box's size to see which clusters go on
+  // outside the box (their spill): the target ends at the box border, an occluder in front of it
+  // or a neighbour reaching into the box does not. 0 = no context (the largest cluster is kept).
+  double context_margin = 0.25;
+  double spill_weight = 2.0;   // best cluster = argmax (its points in the box - this * its spill)
+  // Also kept: fragments of the target (split by holes, an occluder or a crease), clusters whose
+  // spill is <= fragment_spill_max of their points in the box and that hold >= fragment_min_share
+  // of the best cluster's points.
+  double fragment_spill_max = 0.1;
+  double fragment_min_share = 0.1;
   double max_opening = 0.10;    // Kinova Gen3 lite 2-finger gripper, fully open (m); README
   double finger_margin = 0.01;  // clearance added to the object width (m)
   double yaw_ratio_min = 1.5;   // lambda1 / lambda2 below this: yaw undefined (round/square)
