@@ -2,7 +2,6 @@
 // (SACSegmentation), so the rest of grasp/ compiles without them.
 #include <algorithm>
 #include <array>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <numeric>
