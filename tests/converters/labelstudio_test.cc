@@ -536,6 +536,68 @@ TEST(LabelStudioIngest, StreamsAcrossChunksWithTrickyStrings) {
   EXPECT_EQ(m.dataset, f.dataset);
 }
 
+// Tasks go to worker threads in 4 MiB batches and are committed in file order: the output, the
+// report (skips, warnings, counts) and the errors must not depend on the thread count.
+TEST(LabelStudioIngest, ThreadCountChangesNothing) {
+  TempDir tmp;
+  const std::string note(3000, 'n');
+  auto export_with = [&](bool errors) {
+    std::string text = "[";
+    for (int i = 0; i < 4000; ++i) {
+      if (i) text += ",\n";
+      const int id = errors && i % 997 == 500 ? i - 1 : i;  // a task id twice: duplicate record
+      std::string results = rect("t", "R0_target", i % 13 == 0 ? R"("x":30,"y":10,"width":-20,"height":20)" : kGeom) + "," + kUtt;
+      std::string ann = R"({"id": 1, "result": [)" + results + "]}";
+      if (i % 211 == 0) ann = R"({"id": 2, "was_cancelled": true, "result": [)" + results + "]}";
+      if (errors && i % 1499 == 700) results = rect("t", "no_such_label", kGeom);
+      if (errors && i % 1499 == 700) ann = R"({"id": 1, "result": [)" + results + "]}";
+      text += R"({"id": )" + std::to_string(id) + R"(, "data": {"image": "kitchen_0001.png", "note": ")" + note +
+              R"("}, "annotations": [)" + ann + "]}";
+    }
+    return text + "]";
+  };
+  for (bool errors : {false, true}) {
+    const std::string text = export_with(errors);
+    ASSERT_GT(text.size(), std::size_t{8} << 20);  // three batches or more
+    spit(tmp / "big.json", text);
+    std::string want_report, want_output;
+    std::vector<std::string> want_errors;
+    for (unsigned threads : {1u, 2u, 5u}) {
+      IngestOptions o = options_for(tmp / "big.json");
+      o.output = tmp / ((errors ? "bad" : "out") + std::to_string(threads) + ".jsonl");
+      o.threads = threads;
+      o.max_errors = 5;
+      IngestReport r = ingest_labelstudio(o);
+      std::vector<std::string> errs;
+      for (const Error& e : r.errors) errs.push_back(e.str());
+      if (errors) {
+        EXPECT_EQ(errs.size(), 5u);  // 4 duplicates + 2 unknown labels, cut at max_errors
+        EXPECT_FALSE(fs::exists(o.output));
+      } else {
+        EXPECT_TRUE(errs.empty()) << errs[0];
+        EXPECT_EQ(r.records, 4000u - 19u);  // every 211th annotation is cancelled
+        EXPECT_EQ(r.skipped.size(), 38u);  // each: the annotation, then its task (no usable one)
+        EXPECT_EQ(r.warnings["negative width/height normalised"], 4000u / 13 + 1 - 2);  // 2 of them cancelled
+      }
+      if (threads == 1) {
+        want_report = r.to_json();
+        want_errors = errs;
+        if (!errors) want_output = slurp(o.output);
+        continue;
+      }
+      EXPECT_EQ(r.to_json(), want_report) << threads << " threads";
+      EXPECT_EQ(errs, want_errors) << threads << " threads";
+      if (!errors) {
+        EXPECT_EQ(slurp(o.output), want_output) << threads << " threads";
+      }
+    }
+    if (errors) {
+      ASSERT_FALSE(want_errors.empty());
+      EXPECT_NE(want_errors[0].find("duplicate record id 'ls-499'"), std::string::npos) << want_errors[0];
+    }
+  }
+}
+
 TEST(LabelStudioIngest, RoundingIsOptIn) {
   const std::string text = task_with(rect("t", "R0_target", R"("x":27.08333333333334,"y":10.1,"width":10,"height":10)") + "," + kUtt);
   IngestOptions o = options_for("mem.json");
