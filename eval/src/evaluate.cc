@@ -628,10 +628,13 @@ void add_predictions_file(Evaluator& ev, const std::filesystem::path& path, cons
         out.prepared.reserve(block.lines.size());
         std::size_t hint = 0;
         for (const LineBlock::Line& l : block.lines) {
-          auto p = parse_prediction_line(block.view(l), l.overlong, name, l.number);
+          // No file name per prediction (it would be a copy per line): errors get it here.
+          auto p = parse_prediction_line(block.view(l), l.overlong, {}, l.number);
           if (!p) continue;  // blank
           if (!*p) {
-            out.malformed.push_back(std::move(p->error()));
+            Error e = std::move(p->error());
+            e.file = name;
+            out.malformed.push_back(std::move(e));
             continue;
           }
           Prediction& pred = p->value();
