@@ -531,9 +531,9 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
 
 namespace {
 
-// The dataset as evaluation targets, parsed on several threads. Same checks and messages as
-// read_imdial (every bad record, duplicate ids), in line order.
-// `lines[i]` is the line of target i. Duplicate ids are left to the Evaluator's index.
+// The dataset as evaluation targets, parsed on several threads, with the checks and messages of
+// read_imdial in line order; `lines[i]` is the line of target i. Duplicate ids are found by the
+// Evaluator's index (run_eval reports them).
 Result<std::vector<Target>> read_targets(const std::filesystem::path& path, std::vector<std::int64_t>& lines,
                                          std::vector<Error>& errors) {
   std::ifstream in(path, std::ios::binary);
