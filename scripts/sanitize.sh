@@ -16,7 +16,9 @@ cmake --build "$build" -j "$(nproc)"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 # The kill tests (CrashSafety.*) check a process-level property, not memory; they run in the
-# normal suite, and under ASan they would take 5 minutes. IMDIAL_SANITIZE_ALL=1 runs them too.
-exclude=(-E '^CrashSafety\.')
+# normal suite, and under ASan they would take 5 minutes. The browser test drives the annotator's
+# page in Chromium (JavaScript); its server side is covered by the other annotator tests. Both run
+# in the normal suite; IMDIAL_SANITIZE_ALL=1 runs them here too.
+exclude=(-E '^(CrashSafety\.|annotator_browser$)')
 [ "${IMDIAL_SANITIZE_ALL:-0}" = 1 ] && exclude=()
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" "${exclude[@]}" "$@"
