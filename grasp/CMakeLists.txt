@@ -1,5 +1,7 @@
 # imdial_grasp: the object grasping module (OG) and its offline replay on recorded clouds.
-# PCL is used only inside src/ (og.cc holds the heavy PCL templates; pcd.cc only uses lzf.h).
+# PCL is used only inside src/ (og.cc holds the heavy PCL templates). pcd.cc writes LZF with
+# liblzf, not PCL's copy of it: linking pcl_io for that one function pulled ~50 shared libraries
+# into every imdial command's start-up (about 0.1 s).
 #
 # PCL is found by its libraries and headers, not find_package(PCL): Debian's PCLConfig pulls in
 # VTK, whose exported targets need MPI::MPI_C and fail to configure here; we need none of that.
@@ -8,7 +10,8 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(assimp REQUIRED)
 find_path(IMDIAL_PCL_INCLUDE_DIR pcl/point_types.h PATH_SUFFIXES pcl-1.13 pcl-1.12 pcl-1.14 REQUIRED)
 set(_pcl_libs)
-foreach(c common io_ply io search kdtree sample_consensus segmentation filters)
+find_package(liblzf REQUIRED)
+foreach(c common search kdtree sample_consensus segmentation filters)
   find_library(IMDIAL_PCL_${c} pcl_${c} REQUIRED)
   list(APPEND _pcl_libs ${IMDIAL_PCL_${c}})
 endforeach()
@@ -23,5 +26,5 @@ add_library(imdial_grasp
   src/replay.cc
 )
 target_include_directories(imdial_grasp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(imdial_grasp PUBLIC imdial_formats Eigen3::Eigen PRIVATE ${_pcl_libs} ${OpenCV_LIBS} assimp::assimp cholmod)
+target_link_libraries(imdial_grasp PUBLIC imdial_formats Eigen3::Eigen PRIVATE ${_pcl_libs} ${OpenCV_LIBS} assimp::assimp cholmod liblzf::liblzf)
 target_include_directories(imdial_grasp SYSTEM PRIVATE ${IMDIAL_PCL_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})

@@ -8,7 +8,7 @@
 #include <optional>
 #include <sstream>
 
-#include <pcl/io/lzf.h>
+#include <lzf.h>  // liblzf (Debian liblzf-dev): the LZF that PCL vendors, without pcl_io
 
 #include "imdial/formats/atomic_file.h"
 #include "imdial/grasp/cloud.h"
@@ -195,7 +195,7 @@ Result<Header> parse_header(std::string_view bytes, std::string_view name) {
 }
 
 // Bounded LZF decompression (the format PCL writes). False on any inconsistency.
-bool lzf_decompress(const unsigned char* in, std::size_t in_len, unsigned char* out, std::size_t out_len) {
+bool bounded_lzf_decompress(const unsigned char* in, std::size_t in_len, unsigned char* out, std::size_t out_len) {
   const unsigned char* ip = in;
   const unsigned char* const in_end = in + in_len;
   unsigned char* op = out;
@@ -454,7 +454,7 @@ Result<OrganizedCloud> parse_pcd(std::string_view bytes, std::string_view name, 
         return pcd_error(name, 0, data_at + 8, "data", "corrupt LZF payload (" + std::to_string(compressed) + " bytes do not decode to " +
                                                            std::to_string(need) + ")");
       std::string planes(need, '\0');
-      if (need > 0 && !lzf_decompress(reinterpret_cast<const unsigned char*>(bytes.data() + h.data_offset + 8), compressed,
+      if (need > 0 && !bounded_lzf_decompress(reinterpret_cast<const unsigned char*>(bytes.data() + h.data_offset + 8), compressed,
                                       reinterpret_cast<unsigned char*>(planes.data()), need))
         return pcd_error(name, 0, data_at + 8, "data", "corrupt LZF payload (" + std::to_string(compressed) + " bytes do not decode to " +
                                                            std::to_string(need) + ")");
@@ -542,8 +542,8 @@ std::string format_pcd(const OrganizedCloud& cloud, PcdEncoding encoding) {
   if (encoding == PcdEncoding::kBinary) return out + data;
   std::string packed_data(data.size() + data.size() / 2 + 64, '\0');
   unsigned int size = data.empty() ? 0
-                                   : pcl::lzfCompress(data.data(), static_cast<unsigned>(data.size()), packed_data.data(),
-                                                      static_cast<unsigned>(packed_data.size()));
+                                   : lzf_compress(data.data(), static_cast<unsigned>(data.size()), packed_data.data(),
+                                                  static_cast<unsigned>(packed_data.size()));
   if (size == 0 && !data.empty()) {  // incompressible: literal runs are valid LZF
     packed_data.clear();
     for (std::size_t i = 0; i < data.size(); i += 32) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <new>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -104,6 +105,27 @@ TEST(LineBlocks, ResultsComeInFileOrderOnAnyNumberOfThreads) {
   EXPECT_EQ(via_blocks(text, 8, 1000), expected);
   EXPECT_EQ(via_blocks(text, 3, 1 << 20), expected);  // one block
   EXPECT_TRUE(via_blocks("", 4, 100).empty());
+}
+
+TEST(LineBlocks, AWorkersExceptionReachesTheCallerOnce) {
+  std::string text;
+  for (int i = 0; i < 5000; ++i) text += "line " + std::to_string(i) + "\n";
+  for (unsigned threads : {1u, 2u, 4u}) {
+    std::istringstream in(text);
+    int consumed = 0;
+    auto run = [&] {
+      for_each_line_block(
+          in, 64, threads,
+          [](const LineBlock& b) {
+            for (const auto& l : b.lines)
+              if (l.number == 2500) throw std::bad_alloc();  // as out of memory would
+            return b.lines.size();
+          },
+          [&](std::size_t) { ++consumed; }, 1000);
+    };
+    EXPECT_THROW(run(), std::bad_alloc) << threads << " threads";
+    EXPECT_GT(consumed, 0);  // the blocks before the failing one were consumed, in order
+  }
 }
 
 }  // namespace

@@ -2,15 +2,19 @@
 // of lines, batches of Label Studio tasks); workers turn each into a result; results are consumed
 // strictly in submission order on the producer's thread, so outputs, error order and "first seen"
 // rules are those of a sequential run. At most 2 inputs per thread are in flight, so memory stays
-// bounded. With threads <= 1 everything runs inline in submit().
+// bounded. With threads <= 1 everything runs inline in submit(). An exception thrown by work (e.g.
+// std::bad_alloc) stops the pool and is rethrown on the producer's thread, from submit() or
+// finish(), so the command's one handler reports it.
 #pragma once
 
 #include <algorithm>
 #include <condition_variable>
 #include <cstddef>
+#include <exception>
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -32,7 +36,12 @@ class OrderedPool {
   }
   OrderedPool(const OrderedPool&) = delete;
   OrderedPool& operator=(const OrderedPool&) = delete;
-  ~OrderedPool() { finish(); }
+  ~OrderedPool() {
+    try {
+      finish();
+    } catch (...) {  // the producer is already unwinding, or never called finish()
+    }
+  }
 
   unsigned workers() const { return pool_.empty() ? 1u : static_cast<unsigned>(pool_.size()); }
   bool stopped() const { return stopped_; }
@@ -47,7 +56,10 @@ class OrderedPool {
     }
     std::unique_lock lock(mu_);
     for (drain(lock); produced_ - consumed_ >= limit_ && !stopped_; drain(lock)) result_ready_.wait(lock);
-    if (stopped_) return;
+    if (stopped_) {
+      rethrow(lock);
+      return;
+    }
     todo_.emplace_back(produced_++, std::move(in));
     work_ready_.notify_one();
   }
@@ -73,6 +85,8 @@ class OrderedPool {
     }
     for (std::thread& t : pool_) t.join();
     pool_.clear();
+    std::unique_lock lock(mu_);
+    rethrow(lock);
   }
 
  private:
@@ -84,16 +98,32 @@ class OrderedPool {
       auto [index, in] = std::move(todo_.front());
       todo_.erase(todo_.begin());
       lock.unlock();
-      Out out = work_(in, worker);
+      std::optional<Out> out;
+      std::exception_ptr error;
+      try {
+        out.emplace(work_(in, worker));
+      } catch (...) {
+        error = std::current_exception();
+      }
       lock.lock();
-      done_.emplace(index, std::move(out));
+      if (out) done_.emplace(index, std::move(*out));
+      else failed_.emplace(index, error);
       spare_.push_back(std::move(in));
       result_ready_.notify_all();
     }
   }
   // Consumes finished results in order; called with the lock held, releases it while consuming.
   void drain(std::unique_lock<std::mutex>& lock) {
-    for (auto it = done_.find(consumed_); it != done_.end(); it = done_.find(consumed_)) {
+    for (;;) {
+      if (auto f = failed_.find(consumed_); f != failed_.end()) {
+        if (!stopped_) error_ = f->second;  // the first failure in order; later results are dropped
+        stopped_ = true;
+        failed_.erase(f);
+        ++consumed_;
+        continue;
+      }
+      auto it = done_.find(consumed_);
+      if (it == done_.end()) return;
       Out out = std::move(it->second);
       done_.erase(it);
       ++consumed_;
@@ -104,6 +134,13 @@ class OrderedPool {
       if (!go_on) stopped_ = true;
     }
   }
+  // Rethrows a worker's exception once; called with the lock held.
+  void rethrow(std::unique_lock<std::mutex>& lock) {
+    if (!error_) return;
+    std::exception_ptr e = std::exchange(error_, nullptr);
+    lock.unlock();
+    std::rethrow_exception(e);
+  }
 
   std::function<Out(In&, unsigned)> work_;
   std::function<bool(Out&&)> consume_;
@@ -113,6 +150,8 @@ class OrderedPool {
   std::condition_variable work_ready_, result_ready_;
   std::vector<std::pair<std::size_t, In>> todo_;  // small: at most limit_ entries
   std::map<std::size_t, Out> done_;
+  std::map<std::size_t, std::exception_ptr> failed_;
+  std::exception_ptr error_;
   std::vector<In> spare_;
   std::size_t produced_ = 0, consumed_ = 0;
   bool reading_ = true;
