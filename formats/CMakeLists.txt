@@ -9,6 +9,7 @@ add_library(imdial_formats
   src/json.cc
   src/json_read.cc
   src/lines.cc
+  src/ordered_pool.cc
   src/quantize.cc
   src/text.cc
 )

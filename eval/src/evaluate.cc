@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <fstream>
 #include <map>
 #include <optional>
 
@@ -534,14 +533,8 @@ namespace {
 // The dataset as evaluation targets, parsed on several threads, with the checks and messages of
 // read_imdial in line order; `lines[i]` is the line of target i. Duplicate ids are found by the
 // Evaluator's index (run_eval reports them).
-Result<std::vector<Target>> read_targets(const std::filesystem::path& path, std::vector<std::int64_t>& lines,
-                                         std::vector<Error>& errors) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    Error e = make_error("cannot open file");
-    e.file = path.string();
-    return e;
-  }
+std::vector<Target> read_targets(const std::filesystem::path& path, std::vector<std::int64_t>& lines,
+                                 std::vector<Error>& errors) {
   const std::string name = path.string();
   struct Parsed {
     std::vector<std::pair<std::int64_t, Target>> targets;
@@ -549,26 +542,17 @@ Result<std::vector<Target>> read_targets(const std::filesystem::path& path, std:
     std::size_t bytes = 0;  // of the block's text
   };
   std::vector<Target> targets;
-  std::int64_t last_line = 0;
-  const bool ok = for_each_line_block(
-      in, limits::kMaxRecordBytes, default_parse_threads(),
+  const Status read = for_each_line_block_in_file(
+      path, "file",
       [&](const LineBlock& block) {
         Parsed out;
         out.bytes = block.text.size() + block.lines.size();
         out.targets.reserve(block.lines.size());
         for (const LineBlock::Line& l : block.lines) {
-          if (l.overlong) {
-            Error e = make_error("record longer than the limit of " + std::to_string(limits::kMaxRecordBytes) + " bytes");
-            e.file = name;
-            e.line = l.number;
-            out.errors.push_back(std::move(e));
-            continue;
-          }
-          const std::string_view text = block.view(l);
-          if (is_blank_line(text)) continue;
-          auto rec = parse_imdial_record(text, ReadOptions{}, name, l.number);
-          if (!rec) out.errors.push_back(std::move(rec.error()));
-          else out.targets.emplace_back(l.number, target_of(*rec));
+          auto rec = parse_imdial_line(block.view(l), l.overlong, ReadOptions{}, name, l.number);
+          if (!rec) continue;  // blank
+          if (!*rec) out.errors.push_back(std::move(rec->error()));
+          else out.targets.emplace_back(l.number, target_of(**rec));
         }
         return out;
       },
@@ -591,16 +575,10 @@ Result<std::vector<Target>> read_targets(const std::filesystem::path& path, std:
           for (; e != block.errors.end() && e->line < line; ++e) errors.push_back(std::move(*e));
           targets.push_back(std::move(t));
           lines.push_back(line);
-          last_line = line;
         }
         for (; e != block.errors.end(); ++e) errors.push_back(std::move(*e));
       });
-  if (!ok) {
-    Error e = make_error("read error");
-    e.file = name;
-    e.line = last_line;
-    errors.push_back(std::move(e));
-  }
+  if (!read) errors.push_back(read.error());  // cannot open it, or a read error
   return targets;
 }
 
@@ -609,20 +587,12 @@ Result<std::vector<Target>> read_targets(const std::filesystem::path& path, std:
 void add_predictions_file(Evaluator& ev, const std::filesystem::path& path, const std::string& label,
                           const std::string& default_method) {
   const std::string name = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    Error e = make_error("cannot open predictions file");
-    e.file = name;
-    ev.add_malformed(std::move(e));
-    return;
-  }
   struct Parsed {
     std::vector<Prepared> prepared;
     std::vector<Error> malformed;
   };
-  std::int64_t last_line = 0;
-  const bool ok = for_each_line_block(
-      in, limits::kMaxRecordBytes, default_parse_threads(),
+  const Status read = for_each_line_block_in_file(
+      path, "predictions file",
       [&](const LineBlock& block) {
         Parsed out;
         out.prepared.reserve(block.lines.size());
@@ -646,17 +616,9 @@ void add_predictions_file(Evaluator& ev, const std::filesystem::path& path, cons
       },
       [&](Parsed&& block) {
         for (Error& e : block.malformed) ev.add_malformed(std::move(e));
-        for (Prepared& p : block.prepared) {
-          last_line = p.line;
-          ev.place(std::move(p), name);
-        }
+        for (Prepared& p : block.prepared) ev.place(std::move(p), name);
       });
-  if (!ok) {
-    Error e = make_error("read error");
-    e.file = name;
-    e.line = last_line;
-    ev.add_malformed(std::move(e));
-  }
+  if (!read) ev.add_malformed(read.error());
 }
 
 }  // namespace
@@ -673,12 +635,7 @@ EvalResult run_eval(const EvalOptions& o) {
   }
   std::vector<Error> dataset_errors;
   std::vector<std::int64_t> lines;
-  auto targets = read_targets(o.dataset, lines, dataset_errors);
-  if (!targets) {
-    result.errors.push_back(targets.error());
-    return result;
-  }
-  Evaluator ev(std::move(targets).value(), o);
+  Evaluator ev(read_targets(o.dataset, lines, dataset_errors), o);
   for (std::size_t i : ev.duplicate_ids()) {
     Error d = make_error("duplicate record id '" + ev.id(i) + "'", "id");
     d.file = o.dataset.string();

@@ -394,6 +394,16 @@ std::string format_imdial_record(const Record& rec) {
   return w.take();
 }
 
+std::optional<Result<Record>> parse_imdial_line(std::string_view line, bool overlong, const ReadOptions& options,
+                                                std::string_view file, std::int64_t line_number) {
+  if (overlong)
+    return Result<Record>(located(
+        make_error("record longer than the limit of " + std::to_string(limits::kMaxRecordBytes) + " bytes"), file,
+        line_number));
+  if (is_blank_line(line)) return std::nullopt;
+  return parse_imdial_record(line, options, file, line_number);
+}
+
 ImdialReader::ImdialReader(std::istream& in, std::string name, ReadOptions options)
     : lines_(in, limits::kMaxRecordBytes), name_(std::move(name)), options_(options) {}
 
@@ -402,13 +412,9 @@ bool ImdialReader::next(Record& record) {
   bool overlong = false;
   while (lines_.next(text, overlong)) {
     line_ = lines_.line_number();
-    if (overlong) {
-      Error e = make_error("record longer than the limit of " + std::to_string(limits::kMaxRecordBytes) + " bytes");
-      errors_.push_back(located(std::move(e), name_, line_));
-      continue;
-    }
-    if (is_blank_line(text)) continue;  // no record
-    auto rec = parse_imdial_record(text, options_, name_, line_);
+    auto parsed = parse_imdial_line(text, overlong, options_, name_, line_);
+    if (!parsed) continue;  // blank line: no record
+    Result<Record>& rec = *parsed;
     if (!rec) {
       errors_.push_back(std::move(rec.error()));
       continue;

@@ -82,10 +82,6 @@ bool read_line_block(LineReader& reader, LineBlock& block, std::size_t target_by
   return !block.lines.empty();
 }
 
-unsigned default_parse_threads() {
-  return std::clamp(std::thread::hardware_concurrency(), 1u, 8u);
-}
-
 bool is_blank_line(std::string_view line) {
   return line.find_first_not_of(" \t") == std::string_view::npos;
 }

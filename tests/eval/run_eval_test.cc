@@ -103,6 +103,27 @@ TEST(RunEval, DatasetErrorsComeInLineOrderLikeTheReader) {
   EXPECT_EQ(r.errors[2].line, 8);
 }
 
+TEST(RunEval, AnOverlongPredictionLineIsOneErrorAndTheRestIsRead) {
+  TempDir dir;
+  ASSERT_TRUE(write_imdial_file(dir / "d.imdial.jsonl", {make_record("r0", Split::kVal, {0, 0, 10, 10}),
+                                                         make_record("r1", Split::kVal, {0, 0, 10, 10})})
+                  .ok());
+  // Line 2 is longer than the 16 MiB line limit (a valid JSON string, just too long).
+  write_text(dir / "p.jsonl", "{\"id\":\"r0\",\"box\":[0,0,10,10]}\n{\"id\":\"r1\",\"note\":\"" +
+                                  std::string((16u << 20) + 10, 'x') + "\"}\n{\"id\":\"r1\",\"box\":[0,0,10,10]}\n");
+  EvalOptions o;
+  o.dataset = dir / "d.imdial.jsonl";
+  o.predictions = {dir / "p.jsonl"};
+  EvalResult strict = run_eval(o);
+  ASSERT_EQ(strict.errors.size(), 1u);
+  EXPECT_EQ(strict.errors[0].str(), (dir / "p.jsonl").string() + ":2: line longer than the limit of 16777216 bytes");
+  o.lenient = true;
+  EvalResult lenient = run_eval(o);
+  ASSERT_TRUE(lenient.report);
+  EXPECT_TRUE(lenient.report->missing.empty());  // line 3 was still read: both records predicted
+  EXPECT_EQ(lenient.report->errors.size(), 1u);
+}
+
 TEST(RunEval, MissingFilesAreOneErrorEach) {
   TempDir dir;
   EvalOptions o;

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <iosfwd>
 #include <string>
 #include <string_view>
@@ -38,6 +39,10 @@ struct LoadedDataset {
 // One line (without its '\n') to a Record. `file` and `line` only label errors.
 Result<Record> parse_imdial_record(std::string_view line, const ReadOptions& options = {},
                                    std::string_view file = {}, std::int64_t line_number = 0);
+// One line as the readers take it (`overlong`: longer than the line limit, from LineReader):
+// nullopt for a blank line, else the record or the line's error.
+std::optional<Result<Record>> parse_imdial_line(std::string_view line, bool overlong, const ReadOptions& options,
+                                                std::string_view file, std::int64_t line_number);
 // The structural invariants that need more than the JSON types (index ranges).
 Status check_record_references(const Record& record);
 

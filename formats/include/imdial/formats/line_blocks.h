@@ -5,12 +5,16 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <istream>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
+#include "imdial/formats/error.h"
+#include "imdial/formats/limits.h"
 #include "imdial/formats/lines.h"
 #include "imdial/formats/ordered_pool.h"
 
@@ -31,10 +35,11 @@ struct LineBlock {
 bool read_line_block(LineReader& reader, LineBlock& block, std::size_t target_bytes = 4u << 20);
 
 // work(const LineBlock&) -> Out runs on `threads` worker threads (inline when threads <= 1);
-// consume(Out&&) runs on the calling thread in block order. Returns false on a read error.
+// consume(Out&&) runs on the calling thread in block order. Returns false on a read error;
+// `lines_read`, when given, gets the number of the last line read.
 template <class Work, class Consume>
 bool for_each_line_block(std::istream& in, std::size_t max_line, unsigned threads, Work work, Consume consume,
-                         std::size_t block_bytes = 4u << 20) {
+                         std::size_t block_bytes = 4u << 20, std::int64_t* lines_read = nullptr) {
   using Out = decltype(work(std::declval<const LineBlock&>()));
   LineReader reader(in, max_line);
   OrderedPool<LineBlock, Out> pool(
@@ -46,7 +51,29 @@ bool for_each_line_block(std::istream& in, std::size_t max_line, unsigned thread
   for (LineBlock block = pool.recycle(); read_line_block(reader, block, block_bytes); block = pool.recycle())
     pool.submit(std::move(block));
   pool.finish();
+  if (lines_read) *lines_read = reader.line_number();
   return !reader.bad();
+}
+
+// The same over a file, with the JSON Lines limit and the default thread count. Errors: "cannot
+// open <what>" (nothing consumed), or "read error" at the last line read.
+template <class Work, class Consume>
+Status for_each_line_block_in_file(const std::filesystem::path& path, std::string_view what, Work work,
+                                   Consume consume) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    Error e = make_error("cannot open " + std::string(what));
+    e.file = path.string();
+    return e;
+  }
+  std::int64_t lines = 0;
+  if (for_each_line_block(in, limits::kMaxRecordBytes, default_parse_threads(), std::move(work), std::move(consume),
+                          4u << 20, &lines))
+    return {};
+  Error e = make_error("read error");
+  e.file = path.string();
+  e.line = lines;
+  return e;
 }
 
 }  // namespace imdial
