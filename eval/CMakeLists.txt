@@ -8,5 +8,5 @@ add_library(imdial_eval
   src/viz.cc
 )
 target_include_directories(imdial_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(imdial_eval PUBLIC imdial_formats PRIVATE ${OpenCV_LIBS})
+target_link_libraries(imdial_eval PUBLIC imdial_formats PRIVATE opencv_core opencv_imgproc)
 target_include_directories(imdial_eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -5,6 +5,7 @@ add_library(imdial_formats
   src/error.cc
   src/hash.cc
   src/image.cc
+  src/image_codecs.cc
   src/imdial_io.cc
   src/json.cc
   src/json_read.cc
@@ -16,6 +17,16 @@ add_library(imdial_formats
 target_include_directories(imdial_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)  # line_blocks.h parses on several threads
 target_link_libraries(imdial_formats
-  PUBLIC simdjson::simdjson Threads::Threads
-  PRIVATE OpenSSL::Crypto ${OpenCV_LIBS})
-target_include_directories(imdial_formats SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  PUBLIC simdjson::simdjson Threads::Threads opencv_core ${CMAKE_DL_LIBS}
+  PRIVATE OpenSSL::Crypto)
+target_include_directories(imdial_formats SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+# OpenCV's codecs, in a module opened on first use (image_codecs.h says why). No library links
+# opencv_imgcodecs; a direct cv::imread in one fails to link.
+add_library(imdial_image_codecs MODULE src/image_codecs_module.cc)
+target_link_libraries(imdial_image_codecs PRIVATE opencv_imgcodecs opencv_core)
+target_include_directories(imdial_image_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(imdial_image_codecs PROPERTIES CXX_VISIBILITY_PRESET hidden)
+add_dependencies(imdial_formats imdial_image_codecs)
+target_compile_definitions(imdial_formats PRIVATE
+  IMDIAL_IMAGE_CODECS_MODULE="$<TARGET_FILE:imdial_image_codecs>")

@@ -16,5 +16,5 @@ add_library(imdial_runtime
   src/sweep.cc
 )
 target_include_directories(imdial_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(imdial_runtime PUBLIC imdial_eval imdial_converters imdial_formats PRIVATE ${OpenCV_LIBS})
+target_link_libraries(imdial_runtime PUBLIC imdial_eval imdial_converters imdial_formats PRIVATE opencv_core opencv_imgproc)
 target_include_directories(imdial_runtime SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "imdial/formats/error.h"
+#include "imdial/formats/image_codecs.h"
 #include "imdial/formats/record.h"
 
 namespace {
@@ -58,6 +59,10 @@ int main(int argc, char** argv) {
   } catch (const imdial::InputError& e) {
     std::cerr << "imdial: " << e.error.str() << '\n';
     return static_cast<int>(ExitCode::kInput);
+  } catch (const imdial::image_codecs::ImageCodecsUnavailable& e) {
+    // A broken build or installation, not a user mistake or a bug: say what is missing.
+    std::cerr << "imdial: " << e.what() << '\n';
+    return 3;
   } catch (const std::bad_alloc&) {
     std::cerr << "imdial: out of memory\n";
     return static_cast<int>(ExitCode::kInput);

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/image_codecs.h"
 #include "imdial/formats/json.h"
 
 namespace imdial::eval {
@@ -172,7 +173,7 @@ Status write_sweep_outputs(const std::vector<SweepRow>& rows, const std::filesys
   if (lyp >= 0 && lyp + label.rows <= img.rows) label.copyTo(img(cv::Rect(lxp, lyp, label.cols, label.rows)));
 
   std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", img, bytes)) return make_error("cannot encode the plot as PNG", png.string());
+  if (!image_codecs::imencode(".png", img, bytes)) return make_error("cannot encode the plot as PNG", png.string());
   return write_file_atomically(png, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 

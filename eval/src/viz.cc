@@ -11,6 +11,7 @@
 
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/box.h"
+#include "imdial/formats/image_codecs.h"
 #include "imdial/formats/imdial_io.h"
 
 namespace imdial::eval {
@@ -120,7 +121,7 @@ Result<VizSummary> write_viz(const std::vector<Record>& records, const std::vect
       img = c->second.clone();
     } else {
       cv::Mat loaded;
-      if (std::filesystem::is_regular_file(image_path, ec)) loaded = cv::imread(image_path.string(), cv::IMREAD_COLOR);
+      if (std::filesystem::is_regular_file(image_path, ec)) loaded = image_codecs::imread(image_path.string(), cv::IMREAD_COLOR);
       if (loaded.empty()) return make_error("record '" + rec.id + "': cannot read image", image_path.string());
       if (rec.image.width > 0 && rec.image.height > 0 && (loaded.cols != rec.image.width || loaded.rows != rec.image.height))
         cv::resize(loaded, loaded, cv::Size(rec.image.width, rec.image.height));
@@ -197,7 +198,7 @@ Result<VizSummary> write_viz(const std::vector<Record>& records, const std::vect
     std::filesystem::create_directories(o.dir / safe_name(e.method), ec);
     if (ec) return make_error("cannot create folder: " + ec.message(), (o.dir / safe_name(e.method)).string());
     std::vector<unsigned char> bytes;
-    if (!cv::imencode(".png", canvas, bytes)) return make_error("cannot encode PNG", e.file);
+    if (!image_codecs::imencode(".png", canvas, bytes)) return make_error("cannot encode PNG", e.file);
     if (auto s = write_file_atomically(o.dir / e.file, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size())); !s)
       return s.error();
     entries.push_back(std::move(e));

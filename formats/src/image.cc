@@ -4,6 +4,7 @@
 
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/hash.h"
+#include "imdial/formats/image_codecs.h"
 
 namespace imdial {
 
@@ -14,7 +15,7 @@ Result<ImageInfo> read_image_info(const std::filesystem::path& path) {
   cv::Mat img;
   try {
     // IMREAD_COLOR applies the EXIF orientation (IMREAD_IGNORE_ORIENTATION is not set).
-    img = cv::imdecode(cv::Mat(1, static_cast<int>(b.size()), CV_8UC1, const_cast<char*>(b.data())),
+    img = image_codecs::imdecode(cv::Mat(1, static_cast<int>(b.size()), CV_8UC1, const_cast<char*>(b.data())),
                        cv::IMREAD_COLOR);
   } catch (const cv::Exception&) {
     img.release();

@@ -3,6 +3,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "imdial/formats/image_codecs.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/grasp/cloud.h"
 
@@ -36,7 +37,7 @@ Result<OrganizedCloud> read_depth_png(const std::filesystem::path& path, const I
   if (!(depth_scale > 0)) return err("depth_scale", "must be positive");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return err("", "cannot open file");
-  cv::Mat m = cv::imread(path.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+  cv::Mat m = image_codecs::imread(path.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
   if (m.empty()) return err("", "not a readable PNG image");
   if (m.type() != CV_16UC1) return err("depth", "expected a 16-bit single-channel PNG (Z16), got an 8-bit image");
   std::vector<std::uint16_t> d(m.total());
@@ -44,7 +45,7 @@ Result<OrganizedCloud> read_depth_png(const std::filesystem::path& path, const I
     for (int u = 0; u < m.cols; ++u) d[static_cast<std::size_t>(v) * m.cols + u] = m.at<std::uint16_t>(v, u);
   OrganizedCloud c = cloud_from_depth(d, m.cols, m.rows, k, depth_scale);
   if (!color_image.empty()) {
-    cv::Mat rgb = cv::imread(color_image.string(), cv::IMREAD_COLOR);
+    cv::Mat rgb = image_codecs::imread(color_image.string(), cv::IMREAD_COLOR);
     if (rgb.empty()) {
       Error e = make_error("not a readable image", "color");
       e.file = color_image.string();

@@ -1,5 +1,8 @@
 // The OG pipeline. This is the one translation unit with PCL's heavy templates
-// (SACSegmentation), so the rest of grasp/ compiles without them.
+// (SACSegmentation), so the rest of grasp/ compiles without them. SACSegmentation<PointXYZ> is
+// instantiated here from its implementation header rather than taken from libpcl_segmentation:
+// that library drags in pcl_features and pcl_filters, whose loading cost ~75 ms at the start of
+// every imdial command; the RANSAC models themselves still come from libpcl_sample_consensus.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -13,6 +16,7 @@
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/segmentation/impl/sac_segmentation.hpp>
 
 #include "imdial/grasp/og.h"
 

@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/image_codecs.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
@@ -186,7 +187,7 @@ Status write_viz(const OrganizedCloud& c, const Box& box, const OgResult& r, con
   cv::putText(top, std::string(to_string(r.failure)), {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1);
   for (auto [name, mat] : {std::pair{stem + ".png", &img}, std::pair{stem + "-top.png", &top}}) {
     std::vector<uchar> buf;
-    if (!cv::imencode(".png", *mat, buf)) return make_error("PNG encoding failed", (dir / name).string());
+    if (!image_codecs::imencode(".png", *mat, buf)) return make_error("PNG encoding failed", (dir / name).string());
     if (auto s = write_file_atomically(dir / name, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size())); !s) return s;
   }
   return Status{};

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/image_codecs.h"
 #include "imdial/formats/json.h"
 #include "imdial/grasp/synth.h"
 
@@ -327,7 +328,7 @@ Status write_scene(const RenderedScene& r, const SynthCamera& cam, const std::fi
     }
   for (auto [name, mat] : {std::pair{"depth.png", &depth}, std::pair{"color.png", &color}}) {
     std::vector<uchar> buf;
-    if (!cv::imencode(".png", *mat, buf)) return make_error("PNG encoding failed", (dir / name).string());
+    if (!image_codecs::imencode(".png", *mat, buf)) return make_error("PNG encoding failed", (dir / name).string());
     if (auto s = write_file_atomically(dir / name, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size())); !s) return s;
   }
   JsonWriter w;

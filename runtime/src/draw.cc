@@ -2,6 +2,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/image_codecs.h"
 #include "imdial/runtime/run.h"
 
 namespace imdial::runtime {
@@ -15,7 +16,7 @@ cv::Rect rect(const Box& b) {
 
 Status draw_trace(const Trace& trace, const Record& record, const std::filesystem::path& image,
                   const std::filesystem::path& output) {
-  cv::Mat img = cv::imread(image.string(), cv::IMREAD_COLOR);
+  cv::Mat img = image_codecs::imread(image.string(), cv::IMREAD_COLOR);
   if (img.empty()) {
     Error e = make_error("cannot read the image to draw on", "record " + record.id);
     e.file = image.string();
@@ -40,7 +41,7 @@ Status draw_trace(const Trace& trace, const Record& record, const std::filesyste
     cv::putText(canvas, lines[i], cv::Point(6, img.rows + 18 * static_cast<int>(i + 1)), cv::FONT_HERSHEY_SIMPLEX, 0.45,
                 cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
   std::vector<unsigned char> png;
-  if (!cv::imencode(".png", canvas, png)) return make_error("cannot encode the drawing", output.string());
+  if (!image_codecs::imencode(".png", canvas, png)) return make_error("cannot encode the drawing", output.string());
   return write_file_atomically(output, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/image_codecs.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/runtime/baseline.h"
 #include "imdial/runtime/users.h"
@@ -128,7 +129,7 @@ static Status draw_synthetic_image(const Record& rec, const std::filesystem::pat
                 cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   }
   std::vector<unsigned char> png;
-  if (!cv::imencode(".png", img, png)) return make_error("cannot encode " + file.string());
+  if (!image_codecs::imencode(".png", img, png)) return make_error("cannot encode " + file.string());
   return write_file_atomically(file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 

@@ -3,3 +3,10 @@ imdial_test(test_cli cli_test.cc bad_inputs_test.cc demo_test.cc crash_safety_te
 target_link_libraries(test_cli PRIVATE imdial_formats)
 target_link_libraries(test_cli PRIVATE ${OpenCV_LIBS})
 target_include_directories(test_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# Start-up stays light: every command pays for the shared libraries the binary needs. OpenCV's
+# codecs (GDAL, GDCM, ...: ~120 libraries, 0.13 s) load on first use from a module, and PCL's
+# segmentation/features/filters/io are not linked at all (grasp/src/og.cc, grasp/src/pcd.cc).
+add_test(NAME imdial_startup_libraries
+  COMMAND sh -c "readelf -d \"$1\" | grep NEEDED > /dev/null && ! readelf -d \"$1\" | grep -E 'NEEDED.*(opencv_imgcodecs|pcl_(segmentation|features|filters|io))'"
+          _ $<TARGET_FILE:imdial>)

@@ -29,6 +29,30 @@ TEST(Cli, VersionAndNoArguments) {
   EXPECT_EQ(run_imdial({}).exit_code, 2);
 }
 
+// OpenCV's codecs (and their ~120 libraries) load on the first image, not at start-up: with the
+// module made unloadable, commands without images still work and one that reads an image says
+// what is missing, in one line, exit 3.
+TEST(Cli, ImageCodecsLoadOnFirstUseAndTheirAbsenceIsNamed) {
+  const std::string bogus = "/nonexistent/libimdial_image_codecs.so";
+  ASSERT_EQ(setenv("IMDIAL_IMAGE_CODECS", bogus.c_str(), 1), 0);
+  auto q = run_imdial({"quantize", "--size", "640x480", "10,20,320.5,479"});
+  testing::TempDir tmp;
+  const std::string data = std::string(IMDIAL_SOURCE_DIR) + "/tests/data/labelstudio/imdial-export.json";
+  auto ingest = run_imdial({"ingest", "labelstudio", data, "-o", (tmp / "out.jsonl").string(), "--images",
+                            kExample + "/images"});
+  unsetenv("IMDIAL_IMAGE_CODECS");
+  EXPECT_EQ(q.exit_code, 0) << q.err;
+  EXPECT_EQ(ingest.exit_code, 3);
+  EXPECT_EQ(testing::lines_of(ingest.err).size(), 1u) << ingest.err;
+  EXPECT_NE(ingest.err.find("cannot load the image codecs module '" + bogus + "'"), std::string::npos) << ingest.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp / "out.jsonl"));
+  // And with the module found, the same ingest works.
+  auto ok = run_imdial({"ingest", "labelstudio", data, "-o", (tmp / "out.jsonl").string(), "--images",
+                        kExample + "/images"});
+  EXPECT_NE(ok.exit_code, 3) << ok.err;
+  EXPECT_TRUE(std::filesystem::exists(tmp / "out.jsonl")) << ok.err;
+}
+
 TEST(Cli, UnknownCommandSuggestsTheClosestOne) {
   auto r = run_imdial({"convrt"});
   EXPECT_EQ(r.exit_code, 2);

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/image_codecs.h"
 #include "imdial/formats/json.h"
 #include "imdial/validators/dataset.h"
 #include "imdial/validators/lexicon.h"
@@ -62,7 +63,7 @@ plot::Bars int_bars(const IntHistogram& h, std::string title, std::string x_labe
 
 Status write_png(const cv::Mat& img, const std::filesystem::path& path) {
   std::vector<unsigned char> buf;
-  if (!cv::imencode(".png", img, buf)) {
+  if (!image_codecs::imencode(".png", img, buf)) {
     Error e = make_error("cannot encode PNG");
     e.file = path.string();
     return e;

@@ -15,6 +15,7 @@
 
 #include "imdial/formats/box.h"
 #include "imdial/formats/image.h"
+#include "imdial/formats/image_codecs.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
 
@@ -344,7 +345,7 @@ void Checker::check_splits() {
         Img img{keys[i], image_path_[i], {}, {}};
         cv::Mat m;
         try {
-          m = cv::imread(image_path_[i].string(), cv::IMREAD_GRAYSCALE);
+          m = image_codecs::imread(image_path_[i].string(), cv::IMREAD_GRAYSCALE);
           if (!m.empty()) phash->compute(m, img.hash);
         } catch (const cv::Exception&) {
           img.hash.release();
