@@ -362,7 +362,7 @@ struct Collect {
   }
 };
 
-BoxesReport run_boxes(const std::function<Status(const std::function<bool(const ls::TaskText&)>&)>& source,
+BoxesReport run_boxes(const std::function<Status(const ls::TaskFn&)>& source,
                       std::string_view file, const BoxesOptions& options,
                       const std::function<void(const LabelStudioRect&)>& fn) {
   BoxesReport report;

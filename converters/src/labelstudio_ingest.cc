@@ -1123,8 +1123,7 @@ Result<LabelStudioMapping> load_mapping(const IngestOptions& opt) {
 // Reads every task from `source`. With `sink`, opens it after the options and the mapping check
 // out and streams the records into it; the caller commits or drops it.
 IngestReport run(const IngestOptions& options, std::string_view file,
-                 const std::function<Status(const std::function<bool(const ls::TaskText&)>&)>& source,
-                 AtomicFile* sink = nullptr) {
+                 const std::function<Status(const ls::TaskChunkFn&)>& source, AtomicFile* sink = nullptr) {
   IngestReport rep;
   if (auto s = options.check(); !s) {
     rep.errors.push_back(s.error());
@@ -1141,17 +1140,8 @@ IngestReport run(const IngestOptions& options, std::string_view file,
       return rep;
     }
   }
-  // Tasks are copied into batches of about 4 MiB and ingested on worker threads, each with its
-  // own Ingester and parser; merge() then commits the batches in file order.
-  struct Batch {
-    struct Task {
-      std::size_t begin = 0, size = 0;  // in text
-      std::uint64_t offset = 0;         // in the file
-      std::size_t index = 0;
-    };
-    std::string text;
-    std::vector<Task> tasks;
-  };
+  // Chunks of tasks (about 4 MiB) are ingested on worker threads, each with its own Ingester and
+  // parser; merge() then commits them in file order.
   ImageCache images;
   const unsigned threads = options.threads == 0 ? default_parse_threads() : options.threads;
   std::vector<std::unique_ptr<Ingester>> workers;
@@ -1159,11 +1149,10 @@ IngestReport run(const IngestOptions& options, std::string_view file,
   for (unsigned i = 0; i < threads; ++i)
     workers.push_back(std::make_unique<Ingester>(options, *mapping, std::string(file), images));
   std::unordered_set<std::string> ids;
-  auto work = [&](Batch& batch, unsigned w) {
+  auto work = [&](ls::TaskChunk& batch, unsigned w) {
     BatchResult out;
     workers[w]->set_output(&out.part, &out.emitted);
-    for (const Batch::Task& bt : batch.tasks) {
-      const ls::TaskText t{std::string_view(batch.text).substr(bt.begin, bt.size), bt.offset, bt.index};
+    for (const ls::TaskText& t : batch.tasks) {
       auto root = parsers[w].parse(t, file);
       if (!root) {
         out.part.errors.push_back(root.error());
@@ -1209,20 +1198,12 @@ IngestReport run(const IngestOptions& options, std::string_view file,
     }
     return !b.stop;
   };
-  OrderedPool<Batch, BatchResult> pool(threads, work, merge);
-  Batch batch;
-  Status st = source([&](const ls::TaskText& t) {
-    batch.tasks.push_back({batch.text.size(), t.text.size(), t.offset, t.index});
-    batch.text.append(t.text);
-    if (batch.text.size() >= (4u << 20)) {
-      pool.submit(std::move(batch));
-      batch = pool.recycle();
-      batch.text.clear();
-      batch.tasks.clear();
-    }
+  OrderedPool<ls::TaskChunk, BatchResult> pool(threads, work, merge);
+  Status st = source([&](ls::TaskChunk& chunk) {
+    pool.submit(std::move(chunk));
+    chunk = pool.recycle();  // its buffer is refilled
     return !pool.stopped();
   });
-  if (!batch.tasks.empty()) pool.submit(std::move(batch));
   pool.finish();
   if (!st) rep.errors.push_back(st.error());
   if (rep.json_min)
@@ -1234,7 +1215,7 @@ IngestReport run(const IngestOptions& options, std::string_view file,
 
 IngestReport ingest_labelstudio_text(std::string_view text, std::string_view file_name, const IngestOptions& options) {
   IngestReport rep = run(options, file_name,
-                         [&](const auto& each) { return ls::for_each_task_in_text(text, file_name, each); });
+                         [&](const auto& each) { return ls::for_each_task_chunk_in_text(text, file_name, each); });
   rep.bytes = text.size();
   return rep;
 }
@@ -1244,7 +1225,7 @@ IngestReport ingest_labelstudio(const IngestOptions& options) {
   const std::string file = options.input.string();
   AtomicFile out;
   IngestReport rep = run(
-      options, file, [&](const auto& each) { return ls::for_each_task_in_file(options.input, each, &bytes); },
+      options, file, [&](const auto& each) { return ls::for_each_task_chunk_in_file(options.input, each, &bytes); },
       options.output.empty() ? nullptr : &out);
   rep.bytes = bytes;
   if (rep.errors.empty() && !options.output.empty()) {

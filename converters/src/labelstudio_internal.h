@@ -20,16 +20,33 @@ struct TaskText {
   std::string_view text;
   std::uint64_t offset = 0;
   std::size_t index = 0;
+  // simdjson::SIMDJSON_PADDING bytes after `text` may be read, so it is parsed in place.
+  bool padded = false;
 };
 
-// Splits an export into its root elements without parsing them: a JSON array of objects is
-// streamed in chunks (memory independent of the file size); an object root is one element.
-// Structural errors (unbalanced brackets, garbage between elements) are reported with the byte
-// offset. `fn` returns false to stop.
-Status for_each_task_in_file(const std::filesystem::path& path, const std::function<bool(const TaskText&)>& fn,
-                             std::uint64_t* bytes = nullptr);
-Status for_each_task_in_text(std::string_view text, std::string_view file_name,
-                             const std::function<bool(const TaskText&)>& fn);
+// Consecutive root elements, in file order, whose texts point into `bytes` (read from a file) or
+// into the caller's text. A chunk is a unit of work: the ingester hands whole chunks to its
+// worker threads, so task bytes are read once into the buffer they are parsed from.
+struct TaskChunk {
+  std::string bytes;
+  std::vector<TaskText> tasks;
+};
+// `fn` may keep a chunk by swapping it for another (its buffer is then reused, e.g. one that a
+// worker has finished with); false stops.
+using TaskChunkFn = std::function<bool(TaskChunk&)>;
+using TaskFn = std::function<bool(const TaskText&)>;
+
+// Splits an export into its root elements without parsing them: a JSON array of objects is read
+// in chunks of about `chunk_bytes` (memory independent of the file size); an object root is one
+// element. Structural errors (unbalanced brackets, garbage between elements) are reported with
+// the byte offset, after the elements before them have been handed out.
+Status for_each_task_chunk_in_file(const std::filesystem::path& path, const TaskChunkFn& fn, std::uint64_t* bytes = nullptr,
+                                   std::size_t chunk_bytes = std::size_t{4} << 20);
+Status for_each_task_chunk_in_text(std::string_view text, std::string_view file_name, const TaskChunkFn& fn,
+                                   std::size_t chunk_bytes = std::size_t{4} << 20);
+// One element at a time (the same splitting).
+Status for_each_task_in_file(const std::filesystem::path& path, const TaskFn& fn, std::uint64_t* bytes = nullptr);
+Status for_each_task_in_text(std::string_view text, std::string_view file_name, const TaskFn& fn);
 
 // Parses one element with a reused DOM parser; a syntax error carries file, the absolute byte
 // offset and the task index.

@@ -17,68 +17,101 @@ namespace {
 
 bool is_ws(char c) { return c == ' ' || c == '\n' || c == '\r' || c == '\t'; }
 
-// Scans an object element from its state; returns the index one past its closing brace, or
-// npos when the buffer ends first (state kept for the next call).
+// Finds where an object element ends, 64 bytes at a time, without a branch per quote: the
+// string and escape masks are computed for the whole block the way simdjson's stage 1 does it
+// (simdjson's escape_scanner and prefix-xor; Apache-2.0/MIT), and only the brackets outside
+// strings are walked one by one to track the depth. A backslash escapes the next byte wherever
+// it is (outside a string it is invalid JSON, which the parser then reports).
 struct ElementScanner {
   int depth = 0;
-  bool in_string = false;
-  std::size_t skip_to = 0;  // an escaped character: positions below this are not structural
+  bool in_string = false;     // at the scan position
+  bool next_escaped = false;  // the byte at the scan position is escaped
 
-  // [i, n) of buf; i is where the previous call stopped.
+  // Scans buf[i, n); returns the index one past the closing bracket, or npos when the buffer
+  // ends first (the state then holds at n, for the next call to resume there).
   std::size_t scan(const char* buf, std::size_t i, std::size_t n) {
-    if (skip_to > i) i = skip_to;
 #if defined(__SSE2__)
-    const __m128i q = _mm_set1_epi8('"'), bs = _mm_set1_epi8('\\'), lb = _mm_set1_epi8('{'),
-                  rb = _mm_set1_epi8('}'), la = _mm_set1_epi8('['), ra = _mm_set1_epi8(']');
-    while (i + 16 <= n) {
-      const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(buf + i));
-      __m128i m = _mm_or_si128(_mm_cmpeq_epi8(v, q), _mm_cmpeq_epi8(v, bs));
-      if (!in_string)
-        m = _mm_or_si128(m, _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi8(v, lb), _mm_cmpeq_epi8(v, rb)),
-                                         _mm_or_si128(_mm_cmpeq_epi8(v, la), _mm_cmpeq_epi8(v, ra))));
-      unsigned bits = static_cast<unsigned>(_mm_movemask_epi8(m));
-      std::size_t block_end = i + 16;
-      while (bits) {
-        const std::size_t p = i + static_cast<std::size_t>(__builtin_ctz(bits));
-        bits &= bits - 1;
-        if (p < skip_to) continue;
-        const char c = buf[p];
-        if (in_string) {
-          if (c == '\\') skip_to = p + 2;
-          else if (c == '"') {
-            in_string = false;
-            // Brackets in the rest of this block were masked out while in the string: rescan.
-            block_end = p + 1;
-            break;
-          }
-        } else if (c == '"') {
-          in_string = true;
-        } else if (c == '{' || c == '[') {
+    for (; i + 64 <= n; i += 64) {
+      const Masks m = masks(buf + i);
+      const std::uint64_t escaped = escaped_bytes(m.backslash);
+      const std::uint64_t quote = m.quote & ~escaped;
+      const std::uint64_t strings = prefix_xor(quote) ^ (in_string ? ~std::uint64_t{0} : 0);
+      std::uint64_t brackets = (m.open | m.close) & ~strings;
+      while (brackets) {
+        const int bit = __builtin_ctzll(brackets);
+        brackets &= brackets - 1;
+        if ((m.open >> bit) & 1) {
           ++depth;
-        } else if (c == '}' || c == ']') {
-          if (--depth == 0) return p + 1;
+        } else if (--depth == 0) {
+          return i + static_cast<std::size_t>(bit) + 1;  // the state is dropped with the element
         }
       }
-      i = block_end;
-      if (skip_to > i) i = skip_to;
+      in_string = strings >> 63;
     }
 #endif
     for (; i < n; ++i) {
-      if (i < skip_to) continue;
-      const char c = buf[i];
-      if (in_string) {
-        if (c == '\\') skip_to = i + 2;
-        else if (c == '"') in_string = false;
-      } else if (c == '"') {
-        in_string = true;
-      } else if (c == '{' || c == '[') {
-        ++depth;
-      } else if (c == '}' || c == ']') {
-        if (--depth == 0) return i + 1;
+      if (next_escaped) {
+        next_escaped = false;
+        continue;
       }
+      const char c = buf[i];
+      if (c == '\\') next_escaped = true;
+      else if (c == '"') in_string = !in_string;
+      else if (in_string) continue;
+      else if (c == '{' || c == '[') ++depth;
+      else if ((c == '}' || c == ']') && --depth == 0) return i + 1;
     }
     return std::string_view::npos;
   }
+
+ private:
+#if defined(__SSE2__)
+  struct Masks {
+    std::uint64_t quote = 0, backslash = 0, open = 0, close = 0;
+  };
+  static Masks masks(const char* p) {
+    const __m128i q = _mm_set1_epi8('"'), bs = _mm_set1_epi8('\\'), lb = _mm_set1_epi8('{'),
+                  rb = _mm_set1_epi8('}'), la = _mm_set1_epi8('['), ra = _mm_set1_epi8(']');
+    Masks m;
+    for (int k = 0; k < 4; ++k) {
+      const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * k));
+      auto bits = [&](__m128i x) {
+        return static_cast<std::uint64_t>(static_cast<unsigned>(_mm_movemask_epi8(x))) << (16 * k);
+      };
+      m.quote |= bits(_mm_cmpeq_epi8(v, q));
+      m.backslash |= bits(_mm_cmpeq_epi8(v, bs));
+      m.open |= bits(_mm_or_si128(_mm_cmpeq_epi8(v, lb), _mm_cmpeq_epi8(v, la)));
+      m.close |= bits(_mm_or_si128(_mm_cmpeq_epi8(v, rb), _mm_cmpeq_epi8(v, ra)));
+    }
+    return m;
+  }
+  // The bytes escaped by a backslash: in a run of backslashes every second one is escaped, and
+  // an odd run also escapes the byte after it.
+  std::uint64_t escaped_bytes(std::uint64_t backslash) {
+    if (!backslash) {
+      const std::uint64_t e = next_escaped ? 1 : 0;
+      next_escaped = false;
+      return e;
+    }
+    constexpr std::uint64_t kOdd = 0xAAAAAAAAAAAAAAAAull;
+    const std::uint64_t first = next_escaped ? 1 : 0;
+    const std::uint64_t potential = backslash & ~first;
+    const std::uint64_t code = (((potential << 1) | kOdd) - potential) ^ (kOdd | potential);
+    const std::uint64_t escaped = code ^ (backslash | first);
+    next_escaped = ((code & backslash) >> 63) != 0;
+    return escaped;
+  }
+  // Bit k = xor of bits 0..k: set from an opening quote up to (not including) its closing one.
+  static std::uint64_t prefix_xor(std::uint64_t x) {
+    x ^= x << 1;
+    x ^= x << 2;
+    x ^= x << 4;
+    x ^= x << 8;
+    x ^= x << 16;
+    x ^= x << 32;
+    return x;
+  }
+#endif
 };
 
 // A byte for a message: 'c' when printable ASCII, else its hex value (the message stays one line
@@ -100,11 +133,13 @@ Error at(std::string_view file, std::uint64_t offset, std::string message) {
 // The root-level state machine over a buffer that is refilled from `more` (returns false at EOF).
 class RootSplitter {
  public:
-  RootSplitter(std::string_view file, const std::function<bool(const TaskText&)>& fn) : file_(file), fn_(fn) {}
+  // Each element found goes to `out`.
+  RootSplitter(std::string_view file, std::vector<TaskText>& out) : file_(file), out_(out) {}
 
-  // buf[0, n) holds bytes from file offset `base`. Returns how many leading bytes are consumed
-  // (the rest is an element in progress that must be kept), or an error.
-  Result<std::size_t> feed(const char* buf, std::size_t n, std::uint64_t base, bool eof) {
+  // buf[0, n) holds bytes from file offset `base`, and buf[0, readable) may be read (readable >= n:
+  // padding after the data). Returns how many leading bytes are consumed (the rest is an element
+  // in progress that must be kept), or an error.
+  Result<std::size_t> feed(const char* buf, std::size_t n, std::size_t readable, std::uint64_t base, bool eof) {
     std::size_t i = resume_;
     resume_ = 0;
     std::size_t consumed = 0;
@@ -116,15 +151,11 @@ class RootSplitter {
           // Keep the element from its start; the scanner resumes where it stopped.
           const std::size_t start = element_start_;
           resume_ = n - start;
-          scanner_.skip_to = scanner_.skip_to > start ? scanner_.skip_to - start : 0;
           element_start_ = 0;
           return start;
         }
-        TaskText t{std::string_view(buf + element_start_, end - element_start_), base + element_start_, index_++};
-        if (!fn_(t)) {
-          stopped_ = true;
-          return n;
-        }
+        out_.push_back({std::string_view(buf + element_start_, end - element_start_), base + element_start_, index_++,
+                        end + simdjson::SIMDJSON_PADDING <= readable});
         state_ = root_is_array_ ? State::kAfterElement : State::kAfterRoot;
         i = end;
         consumed = end;
@@ -187,7 +218,6 @@ class RootSplitter {
       consumed = i;
     }
   }
-  bool stopped() const { return stopped_; }
 
  private:
   enum class State { kBeforeRoot, kFirstElement, kNextElement, kAfterElement, kAfterRoot, kInElement };
@@ -198,10 +228,9 @@ class RootSplitter {
   }
 
   std::string_view file_;
-  const std::function<bool(const TaskText&)>& fn_;
+  std::vector<TaskText>& out_;
   State state_ = State::kBeforeRoot;
   bool root_is_array_ = false;
-  bool stopped_ = false;
   ElementScanner scanner_;
   std::size_t element_start_ = 0;
   std::size_t resume_ = 0;  // where scanning restarts in the next buffer
@@ -210,16 +239,29 @@ class RootSplitter {
 
 }  // namespace
 
-Status for_each_task_in_text(std::string_view text, std::string_view file_name,
-                             const std::function<bool(const TaskText&)>& fn) {
-  RootSplitter s(file_name, fn);
-  auto r = s.feed(text.data(), text.size(), 0, true);
-  if (!r) return r.error();
-  return {};
+Status for_each_task_chunk_in_text(std::string_view text, std::string_view file_name, const TaskChunkFn& fn,
+                                   std::size_t chunk_bytes) {
+  TaskChunk chunk;
+  RootSplitter s(file_name, chunk.tasks);
+  // Views into `text`, cut into chunks of about chunk_bytes; the splitter sees one window at a time.
+  std::size_t at = 0;
+  std::size_t done = 0;  // bytes before this are consumed
+  while (true) {
+    const std::size_t end = std::min(text.size(), std::max(at, done) + chunk_bytes);
+    const bool eof = end == text.size();
+    auto consumed = s.feed(text.data() + done, end - done, text.size() - done, done, eof);
+    if (!chunk.tasks.empty() && !fn(chunk)) return {};
+    chunk.tasks.clear();
+    if (!consumed) return consumed.error();
+    if (eof) return {};
+    done += *consumed;
+    at = end;
+  }
 }
 
-Status for_each_task_in_file(const std::filesystem::path& path, const std::function<bool(const TaskText&)>& fn,
-                             std::uint64_t* bytes) {
+Status for_each_task_chunk_in_file(const std::filesystem::path& path, const TaskChunkFn& fn, std::uint64_t* bytes,
+                                   std::size_t chunk_bytes) {
+  constexpr std::size_t kPad = simdjson::SIMDJSON_PADDING;
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     Error e = make_error("cannot open file");
@@ -227,15 +269,18 @@ Status for_each_task_in_file(const std::filesystem::path& path, const std::funct
     return e;
   }
   const std::string name = path.string();
-  RootSplitter s(name, fn);
-  std::size_t chunk = std::size_t{4} << 20;
-  std::string buf(chunk, '\0');
-  std::size_t have = 0;       // bytes in buf
-  std::uint64_t base = 0;     // file offset of buf[0]
+  TaskChunk chunk;
+  std::string carry;          // an element in progress, moved to the next chunk's buffer
+  RootSplitter s(name, chunk.tasks);
+  std::size_t have = 0;       // bytes in chunk.bytes
+  std::uint64_t base = 0;     // file offset of chunk.bytes[0]
   bool eof = false;
   while (!eof) {
-    if (have == buf.size()) buf.resize(buf.size() * 2);  // one task larger than the buffer
-    in.read(buf.data() + have, static_cast<std::streamsize>(buf.size() - have));
+    // Data fills at most size - kPad, so every element is padded. Growing is safe: the chunk
+    // holds no elements yet (one task larger than the buffer).
+    if (chunk.bytes.size() < chunk_bytes + kPad) chunk.bytes.resize(chunk_bytes + kPad);
+    if (have == chunk.bytes.size() - kPad) chunk.bytes.resize(2 * have + kPad);
+    in.read(chunk.bytes.data() + have, static_cast<std::streamsize>(chunk.bytes.size() - kPad - have));
     const std::size_t got = static_cast<std::size_t>(in.gcount());
     if (in.bad()) {
       Error e = make_error("read error");
@@ -244,21 +289,48 @@ Status for_each_task_in_file(const std::filesystem::path& path, const std::funct
     }
     have += got;
     eof = got == 0 || in.eof();
-    auto consumed = s.feed(buf.data(), have, base, eof);
+    auto consumed = s.feed(chunk.bytes.data(), have, chunk.bytes.size(), base, eof);
+    const std::size_t used = consumed ? *consumed : have;
+    const std::size_t keep = have - used;
+    if (!chunk.tasks.empty()) {
+      carry.assign(chunk.bytes.data() + used, keep);
+      if (!fn(chunk)) return {};
+      chunk.tasks.clear();
+      if (chunk.bytes.size() < std::max(chunk_bytes, keep) + kPad) chunk.bytes.resize(std::max(chunk_bytes, keep) + kPad);
+      std::memcpy(chunk.bytes.data(), carry.data(), keep);
+    } else if (used > 0 && keep > 0) {
+      std::memmove(chunk.bytes.data(), chunk.bytes.data() + used, keep);
+    }
     if (!consumed) return consumed.error();
-    if (s.stopped()) break;
-    const std::size_t keep = have - *consumed;
-    if (*consumed > 0 && keep > 0) std::memmove(buf.data(), buf.data() + *consumed, keep);
-    base += *consumed;
+    base += used;
     have = keep;
   }
   if (bytes) *bytes = base + have;
   return {};
 }
 
+namespace {
+TaskChunkFn each_task(const TaskFn& fn) {
+  return [&fn](TaskChunk& chunk) {
+    for (const TaskText& t : chunk.tasks)
+      if (!fn(t)) return false;
+    return true;
+  };
+}
+}  // namespace
+
+Status for_each_task_in_file(const std::filesystem::path& path, const TaskFn& fn, std::uint64_t* bytes) {
+  return for_each_task_chunk_in_file(path, each_task(fn), bytes);
+}
+
+Status for_each_task_in_text(std::string_view text, std::string_view file_name, const TaskFn& fn) {
+  return for_each_task_chunk_in_text(text, file_name, each_task(fn));
+}
+
 Result<simdjson::dom::element> TaskParser::parse(const TaskText& task, std::string_view file_name) {
   simdjson::dom::element e;
-  auto err = parser_.parse(task.text.data(), task.text.size()).get(e);
+  // In place when padded; otherwise simdjson first copies the text into its own padded buffer.
+  auto err = parser_.parse(task.text.data(), task.text.size(), !task.padded).get(e);
   if (!err) return e;
   Error out = make_error(describe_json_error(err), "task " + std::to_string(task.index));
   out.file = std::string(file_name);

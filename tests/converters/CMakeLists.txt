@@ -5,6 +5,6 @@ target_link_libraries(test_prograsp PRIVATE imdial_converters)
 imdial_test(test_export export_test.cc export_cli_test.cc)
 target_link_libraries(test_export PRIVATE imdial_converters)
 # Label Studio: ingest, the generic boxes layer, tasks back out; the CLI tests run the binary.
-imdial_test(test_labelstudio labelstudio_test.cc)
+imdial_test(test_labelstudio labelstudio_test.cc labelstudio_split_test.cc)
 target_link_libraries(test_labelstudio PRIVATE imdial_converters ${OpenCV_LIBS})
 target_include_directories(test_labelstudio SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
