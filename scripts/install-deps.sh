@@ -8,6 +8,7 @@ export DEBIAN_FRONTEND=noninteractive
 PKGS=(
   build-essential cmake ninja-build pkg-config git
   libopencv-dev libeigen3-dev libpcl-dev libassimp-dev assimp-testmodels libsuitesparse-dev liblzf-dev
+  libjemalloc-dev
   libsimdjson-dev libcli11-dev libfmt-dev libspdlog-dev libssl-dev libcpp-httplib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-scipy python3-pil python3-open3d

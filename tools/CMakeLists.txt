@@ -29,3 +29,24 @@ target_link_libraries(imdial PRIVATE imdial_runtime)
 target_link_libraries(imdial PRIVATE imdial_validators)
 target_link_libraries(imdial PRIVATE imdial_grasp)
 target_link_libraries(imdial PRIVATE imdial_annotator)
+
+# The allocator. Ingest and eval make many small, short-lived strings and vectors on worker
+# threads, and glibc's malloc cost a fifth of the ingest's time; jemalloc (Debian libjemalloc-dev)
+# took 15-20 % off its wall time (bench/RESULTS.md). Only the binary links it; the libraries and
+# tests use whatever malloc their program has. The sanitizers bring their own, so they get the
+# system's.
+set(IMDIAL_ALLOCATOR "jemalloc" CACHE STRING "malloc of the imdial binary: jemalloc or system")
+set_property(CACHE IMDIAL_ALLOCATOR PROPERTY STRINGS jemalloc system)
+if(IMDIAL_SANITIZE)
+  set(_imdial_allocator system)
+else()
+  set(_imdial_allocator ${IMDIAL_ALLOCATOR})
+endif()
+if(_imdial_allocator STREQUAL "jemalloc")
+  find_library(IMDIAL_JEMALLOC_LIBRARY jemalloc REQUIRED)
+  target_link_libraries(imdial PRIVATE ${IMDIAL_JEMALLOC_LIBRARY})
+elseif(NOT _imdial_allocator STREQUAL "system")
+  message(FATAL_ERROR "IMDIAL_ALLOCATOR must be jemalloc or system, not '${IMDIAL_ALLOCATOR}'")
+endif()
+target_compile_definitions(imdial PRIVATE IMDIAL_ALLOCATOR_NAME="${_imdial_allocator}")
+set(IMDIAL_BINARY_ALLOCATOR ${_imdial_allocator} PARENT_SCOPE)

@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (name == "--version" || name == "-V") {
-    std::cout << "imdial " << IMDIAL_VERSION << " (IM-Dial format v" << imdial::kImdialVersion << ")\n";
+    std::cout << "imdial " << IMDIAL_VERSION << " (IM-Dial format v" << imdial::kImdialVersion
+              << "; malloc: " << IMDIAL_ALLOCATOR_NAME << ")\n";
     return 0;
   }
   const auto* command = imdial::tools::find_command(name);

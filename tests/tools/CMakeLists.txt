@@ -10,3 +10,10 @@ target_include_directories(test_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_test(NAME imdial_startup_libraries
   COMMAND sh -c "readelf -d \"$1\" | grep NEEDED > /dev/null && ! readelf -d \"$1\" | grep -E 'NEEDED.*(opencv_imgcodecs|pcl_(segmentation|features|filters|io))'"
           _ $<TARGET_FILE:imdial>)
+
+# The binary's malloc is the one configured (tools/CMakeLists.txt, IMDIAL_ALLOCATOR).
+if(IMDIAL_BINARY_ALLOCATOR STREQUAL "jemalloc")
+  add_test(NAME imdial_links_jemalloc
+    COMMAND sh -c "readelf -d \"$1\" | grep -q 'NEEDED.*libjemalloc' && \"$1\" --version | grep -q 'malloc: jemalloc'"
+            _ $<TARGET_FILE:imdial>)
+endif()
