@@ -2,10 +2,13 @@
 // The hot path reads simdjson's DOM directly and builds field paths only for messages.
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <fstream>
 #include <future>
 #include <memory>
 #include <mutex>
+#include <thread>
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
@@ -71,9 +74,105 @@ struct Annotation {
   std::optional<SourceValue> annotator;
 };
 
+// Images by resolved path, shared by the worker threads. Each file is read and hashed once, by
+// the first thread that needs it, while the others wait for it. Its decode (OpenCV, for the size
+// after EXIF orientation) runs on a decoder thread of the cache's own: the first decode loads
+// OpenCV's codecs (~0.15 s, formats/image_codecs.h), and on a worker it held up every worker.
+// A record whose export gives the size is checked against the decoded size when it is committed
+// (ImageCheck); one without waits for the decode.
+class ImageCache {
+ public:
+  struct Image {
+    std::string sha256;
+    std::shared_future<Result<Size>> size;
+  };
+  using Entry = Result<std::shared_ptr<const Image>>;
+
+  ~ImageCache() {
+    {
+      std::lock_guard lock(mu_);
+      closing_ = true;
+    }
+    work_.notify_all();
+    if (decoder_.joinable()) decoder_.join();
+  }
+
+  Entry get(const std::filesystem::path& path) {
+    std::promise<Entry> promise;
+    std::shared_future<Entry> result;
+    bool mine = false;
+    {
+      std::lock_guard lock(mu_);
+      auto [it, added] = images_.try_emplace(path.string());
+      if (added) {
+        it->second = promise.get_future().share();
+        mine = true;
+      }
+      result = it->second;
+    }
+    if (mine) promise.set_value(read(path));
+    return result.get();
+  }
+
+ private:
+  struct Job {
+    std::string bytes;
+    std::filesystem::path path;
+    std::promise<Result<Size>> size;
+  };
+
+  Entry read(const std::filesystem::path& path) {
+    auto file = read_image_file(path);
+    if (!file) return file.error();
+    auto image = std::make_shared<Image>();
+    image->sha256 = std::move(file->sha256);
+    Job job{std::move(file->bytes), path, {}};
+    image->size = job.size.get_future().share();
+    {
+      std::lock_guard lock(mu_);
+      jobs_.push_back(std::move(job));
+      if (!decoder_.joinable()) decoder_ = std::thread([this] { decode_all(); });
+    }
+    work_.notify_one();
+    return std::shared_ptr<const Image>(std::move(image));
+  }
+
+  void decode_all() {
+    std::unique_lock lock(mu_);
+    while (true) {
+      work_.wait(lock, [&] { return closing_ || !jobs_.empty(); });
+      if (jobs_.empty()) return;
+      Job job = std::move(jobs_.front());
+      jobs_.pop_front();
+      lock.unlock();
+      try {
+        job.size.set_value(decoded_image_size(job.bytes, job.path));
+      } catch (...) {  // the codecs cannot be loaded, or out of memory: whoever waits rethrows it
+        job.size.set_exception(std::current_exception());
+      }
+      lock.lock();
+    }
+  }
+
+  std::mutex mu_;
+  std::condition_variable work_;
+  std::unordered_map<std::string, std::shared_future<Entry>> images_;
+  std::deque<Job> jobs_;
+  bool closing_ = false;
+  std::thread decoder_;
+};
+
+// A record's image size from the export, to be checked against the decoded image at commit.
+struct ImageCheck {
+  std::shared_ptr<const ImageCache::Image> image;
+  Size size;          // what the export says
+  std::string file;   // the record's image file, for the message
+};
+
 // Outcome of one annotation: a record, a skip (listed) or an error (rejected).
 struct Outcome {
   std::optional<Record> record;
+  std::optional<ImageCheck> check;
   std::string skip;
   std::optional<Error> error;
 };
@@ -115,55 +214,32 @@ bool get_string(element e, std::string_view key, std::string& out) {
 
 std::string type_of(element e) { return std::string(json_type_name(e)); }
 
-// Images by resolved path, shared by the worker threads: each image is opened once, by the first
-// thread that needs it, while the others wait for its result.
-class ImageCache {
- public:
-  Result<ImageInfo> get(const std::filesystem::path& path) {
-    std::promise<Result<ImageInfo>> promise;
-    std::shared_future<Result<ImageInfo>> result;
-    bool mine = false;
-    {
-      std::lock_guard lock(mu_);
-      auto [it, added] = images_.try_emplace(path.string());
-      if (added) {
-        it->second = promise.get_future().share();
-        mine = true;
-      }
-      result = it->second;
-    }
-    if (mine) promise.set_value(read_image_info(path));
-    return result.get();
-  }
-
- private:
-  std::mutex mu_;
-  std::unordered_map<std::string, std::shared_future<Result<ImageInfo>>> images_;
-};
-
 // A record made by a worker, committed (duplicate check, output, count) in task order by merge().
 struct Emitted {
   std::string id;
-  std::string line;               // the formatted record
+  std::size_t line_begin = 0, line_size = 0;  // the formatted record and its newline, in BatchResult::lines
   std::optional<Record> record;   // with keep_records
   std::size_t errors_before = 0;  // errors of its batch before it: keeps the report's order
   std::uint64_t offset = 0;       // its task's, for the duplicate message
   std::string where;
+  std::optional<ImageCheck> check;
 };
 
 // What a worker made of one batch of tasks.
 struct BatchResult {
   IngestReport part;  // counts, skipped items, warnings and errors of these tasks only
   std::vector<Emitted> emitted;
+  std::string lines;  // the emitted records, formatted, one per line
   bool stop = false;  // a task could not be parsed: the rest of the file cannot be trusted
 };
 
 class Ingester {
  public:
-  // Each batch's findings go to `rep` and its records to `emitted`.
-  void set_output(IngestReport* rep, std::vector<Emitted>* emitted) {
+  // Each batch's findings go to `rep`, its records to `emitted` and their lines to `lines`.
+  void set_output(IngestReport* rep, std::vector<Emitted>* emitted, std::string* lines) {
     rep_ = rep;
     emitted_ = emitted;
+    lines_ = lines;
   }
 
   Ingester(const IngestOptions& opt, const LabelStudioMapping& map, std::string file, ImageCache& images)
@@ -693,28 +769,28 @@ class Ingester {
 
   struct ResolvedImage {
     std::string file;  // as the record names it
-    ImageInfo info;
+    std::shared_ptr<const ImageCache::Image> image;
   };
   // Resolution, the relative path and the decode happen once per distinct reference.
   Result<ResolvedImage> image_info(const std::string& reference, const std::string& field) {
     if (auto hit = refs_.find(reference); hit != refs_.end()) return hit->second;
     std::filesystem::path resolved;
-    auto info = resolve_image(reference, field, resolved);
-    if (!info) return info.error();
-    ResolvedImage r{record_image_file(resolved), *info};
+    auto image = resolve_image(reference, field, resolved);
+    if (!image) return image.error();
+    ResolvedImage r{record_image_file(resolved), *image};
     refs_.emplace(reference, r);
     return r;
   }
 
-  Result<ImageInfo> resolve_image(const std::string& reference, const std::string& field, std::filesystem::path& resolved) {
+  ImageCache::Entry resolve_image(const std::string& reference, const std::string& field, std::filesystem::path& resolved) {
     auto cands = ls::image_candidates(reference, opt_.images_dir);
     for (const auto& c : cands) {
       std::error_code ec;
       if (std::filesystem::is_regular_file(c, ec)) {
-        auto info = images_.get(c);  // each image opened once
-        if (!info) return info.error();
+        auto image = images_.get(c);  // each image opened once
+        if (!image) return image.error();
         resolved = c;
-        return *info;
+        return image;
       }
     }
     return make_error("image '" + reference + "' not found under --images (tried " + tried_paths(cands) + ")", field);
@@ -763,13 +839,13 @@ class Ingester {
     if (!get_string(data, map_.image_key, reference) || reference.empty())
       return fail_outcome(where + ": data." + map_.image_key, "missing or not a string (the image reference)");
     Record rec;
-    std::optional<Size> decoded;
+    std::shared_ptr<const ImageCache::Image> image;
     if (!opt_.images_dir.empty()) {
       auto img = image_info(reference, where + ": data." + map_.image_key);
       if (!img) return fail_outcome(img.error());
-      decoded = img->info.size;
+      image = img->image;
       rec.image.file = img->file;
-      rec.image.sha256 = img->info.sha256;
+      rec.image.sha256 = image->sha256;
     } else {
       rec.image.file = ls::image_local_name(reference);
     }
@@ -810,13 +886,14 @@ class Ingester {
                                 " given by another region of the same image");
       size = it.size;
     }
-    if (decoded && size && *decoded != *size) {
-      const bool swapped = decoded->width == size->height && decoded->height == size->width;
-      return fail_outcome(where + ": original_width/original_height",
-                          "the export says " + std::to_string(size->width) + "x" + std::to_string(size->height) +
-                              " but '" + rec.image.file + "' decodes to " + std::to_string(decoded->width) + "x" +
-                              std::to_string(decoded->height) +
-                              (swapped ? " (width and height swapped: EXIF orientation not applied on one side)" : ""));
+    std::optional<ImageCheck> check;
+    std::optional<Size> decoded;
+    if (image && size) {
+      check = ImageCheck{image, *size, rec.image.file};  // at commit: the decode need not be done yet
+    } else if (image) {
+      const Result<Size>& d = image->size.get();  // the size is needed now
+      if (!d) return fail_outcome(d.error());
+      decoded = *d;
     }
     if (!size && decoded) {
       bool any_missing = std::any_of(boxes.begin(), boxes.end(), [&](std::size_t b) { return !items[b].size; });
@@ -1078,6 +1155,7 @@ class Ingester {
     if (auto s = check_record_references(rec); !s) return fail_outcome(where + ": " + s.error().field, s.error().message);
     Outcome o;
     o.record = std::move(rec);
+    o.check = std::move(check);
     return o;
   }
 
@@ -1096,11 +1174,15 @@ class Ingester {
     }
     Emitted e;
     e.id = out.record->id;
-    e.line = format_imdial_record(*out.record);
+    e.line_begin = lines_->size();
+    append_imdial_record(*lines_, *out.record);
+    *lines_ += '\n';
+    e.line_size = lines_->size() - e.line_begin;
     if (opt_.keep_records) e.record = std::move(out.record);
     e.errors_before = rep_->errors.size();
     e.offset = t.offset;
     e.where = where;
+    e.check = std::move(out.check);
     emitted_->push_back(std::move(e));
   }
 
@@ -1110,6 +1192,7 @@ class Ingester {
   ImageCache& images_;
   IngestReport* rep_ = nullptr;
   std::vector<Emitted>* emitted_ = nullptr;
+  std::string* lines_ = nullptr;
   std::filesystem::path out_dir_;
   std::unordered_map<std::string, ResolvedImage> refs_;  // by reference (this worker's)
   std::string task_id_, ann_id_;  // for listing skipped unknown controls
@@ -1151,7 +1234,7 @@ IngestReport run(const IngestOptions& options, std::string_view file,
   std::unordered_set<std::string> ids;
   auto work = [&](ls::TaskChunk& batch, unsigned w) {
     BatchResult out;
-    workers[w]->set_output(&out.part, &out.emitted);
+    workers[w]->set_output(&out.part, &out.emitted, &out.lines);
     for (const ls::TaskText& t : batch.tasks) {
       auto root = parsers[w].parse(t, file);
       if (!root) {
@@ -1163,13 +1246,43 @@ IngestReport run(const IngestOptions& options, std::string_view file,
     }
     return out;
   };
-  auto merge = [&](BatchResult&& b) {
+  // Commits one batch, in file order: its records' image checks, duplicate ids, the output, and
+  // its counts and findings. False to stop.
+  auto commit = [&](BatchResult& b) {
     auto error = b.part.errors.begin();
     auto errors_upto = [&](std::size_t n) {
       for (; error != b.part.errors.begin() + static_cast<std::ptrdiff_t>(n); ++error) rep.errors.push_back(std::move(*error));
     };
+    // Lines are written in runs: the whole batch at once when nothing in it is rejected.
+    std::size_t run_begin = 0, run_end = 0;
+    auto write_run = [&] {
+      if (sink && run_end > run_begin) sink->stream().write(b.lines.data() + run_begin, static_cast<std::streamsize>(run_end - run_begin));
+      run_begin = run_end = 0;
+    };
     for (Emitted& e : b.emitted) {
       errors_upto(e.errors_before);
+      if (e.check) {
+        const Result<Size>& decoded = e.check->image->size.get();
+        std::optional<Error> bad;
+        if (!decoded) {
+          bad = decoded.error();
+        } else if (*decoded != e.check->size) {
+          const Size& d = *decoded;
+          const Size& x = e.check->size;
+          const bool swapped = d.width == x.height && d.height == x.width;
+          bad = make_error("the export says " + std::to_string(x.width) + "x" + std::to_string(x.height) + " but '" +
+                               e.check->file + "' decodes to " + std::to_string(d.width) + "x" +
+                               std::to_string(d.height) +
+                               (swapped ? " (width and height swapped: EXIF orientation not applied on one side)" : ""),
+                           e.where + ": original_width/original_height");
+        }
+        if (bad) {
+          if (bad->file.empty()) bad->file = std::string(file);
+          if (bad->offset < 0) bad->offset = static_cast<std::int64_t>(e.offset);
+          rep.errors.push_back(std::move(*bad));
+          continue;
+        }
+      }
       if (!ids.insert(e.id).second) {
         Error d = make_error("duplicate record id '" + e.id +
                                  "' (a task id twice, e.g. one JSON_MIN record per annotation: use --annotations each)",
@@ -1180,9 +1293,14 @@ IngestReport run(const IngestOptions& options, std::string_view file,
         continue;
       }
       ++rep.records;
-      if (sink && rep.errors.empty()) sink->stream() << e.line << '\n';
+      if (sink && rep.errors.empty()) {
+        if (run_end != e.line_begin) write_run();
+        if (run_end == run_begin) run_begin = e.line_begin;
+        run_end = e.line_begin + e.line_size;
+      }
       if (options.keep_records) rep.dataset.push_back(std::move(*e.record));
     }
+    if (rep.errors.empty()) write_run();
     errors_upto(b.part.errors.size());
     rep.tasks += b.part.tasks;
     rep.json_min = rep.json_min || b.part.json_min;
@@ -1198,6 +1316,35 @@ IngestReport run(const IngestOptions& options, std::string_view file,
     }
     return !b.stop;
   };
+  // Batches wait here, in order, until the images their records are checked against are decoded:
+  // while the first decode loads the codecs, reading and the workers go on. What is committed,
+  // and in which order, is the same as committing each batch as it comes.
+  std::deque<BatchResult> pending;
+  bool stopped = false;
+  std::exception_ptr failure;  // from a decode (e.g. no codecs): rethrown after the pool is done
+  auto decoded = [](const BatchResult& b) {
+    return std::all_of(b.emitted.begin(), b.emitted.end(), [](const Emitted& e) {
+      return !e.check || e.check->image->size.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+    });
+  };
+  auto flush = [&](bool wait) {
+    while (!stopped && !pending.empty() && (wait || decoded(pending.front()))) {
+      if (!commit(pending.front())) stopped = true;
+      pending.pop_front();
+    }
+    if (stopped) pending.clear();
+  };
+  auto merge = [&](BatchResult&& b) {
+    if (stopped) return false;
+    pending.push_back(std::move(b));
+    try {
+      flush(false);
+    } catch (...) {  // never through the pool: it would leave its threads running
+      failure = std::current_exception();
+      stopped = true;
+    }
+    return !stopped;
+  };
   OrderedPool<ls::TaskChunk, BatchResult> pool(threads, work, merge);
   Status st = source([&](ls::TaskChunk& chunk) {
     pool.submit(std::move(chunk));
@@ -1205,6 +1352,8 @@ IngestReport run(const IngestOptions& options, std::string_view file,
     return !pool.stopped();
   });
   pool.finish();
+  if (failure) std::rethrow_exception(failure);
+  flush(true);
   if (!st) rep.errors.push_back(st.error());
   if (rep.json_min)
     rep.warnings["JSON_MIN export: region ids, relations and per-region links are not in this format"] = 1;

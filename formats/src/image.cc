@@ -8,15 +8,21 @@
 
 namespace imdial {
 
-Result<ImageInfo> read_image_info(const std::filesystem::path& path) {
+Result<ImageFile> read_image_file(const std::filesystem::path& path) {
   auto bytes = read_file(path);
   if (!bytes) return bytes.error();
-  const std::string& b = *bytes;
+  ImageFile f;
+  f.sha256 = sha256_hex(*bytes);
+  f.bytes = std::move(*bytes);
+  return f;
+}
+
+Result<Size> decoded_image_size(const std::string& b, const std::filesystem::path& path) {
   cv::Mat img;
   try {
     // IMREAD_COLOR applies the EXIF orientation (IMREAD_IGNORE_ORIENTATION is not set).
     img = image_codecs::imdecode(cv::Mat(1, static_cast<int>(b.size()), CV_8UC1, const_cast<char*>(b.data())),
-                       cv::IMREAD_COLOR);
+                                 cv::IMREAD_COLOR);
   } catch (const cv::Exception&) {
     img.release();
   }
@@ -25,7 +31,15 @@ Result<ImageInfo> read_image_info(const std::filesystem::path& path) {
     e.file = path.string();
     return e;
   }
-  return ImageInfo{{img.cols, img.rows}, sha256_hex(b)};
+  return Size{img.cols, img.rows};
+}
+
+Result<ImageInfo> read_image_info(const std::filesystem::path& path) {
+  auto file = read_image_file(path);
+  if (!file) return file.error();
+  auto size = decoded_image_size(file->bytes, path);
+  if (!size) return size.error();
+  return ImageInfo{*size, std::move(file->sha256)};
 }
 
 }  // namespace imdial

@@ -326,7 +326,13 @@ Result<Record> parse_imdial_record(std::string_view line, const ReadOptions& opt
 }
 
 std::string format_imdial_record(const Record& rec) {
-  JsonWriter w;
+  std::string out;
+  append_imdial_record(out, rec);
+  return out;
+}
+
+void append_imdial_record(std::string& out, const Record& rec) {
+  JsonWriter w(std::move(out), JsonWriter::Style::kCompact);
   w.begin_object();
   w.key("imdial").value(kImdialVersion);
   w.key("id").value(rec.id);
@@ -391,7 +397,7 @@ std::string format_imdial_record(const Record& rec) {
     w.end_object();
   }
   w.end_object();
-  return w.take();
+  out = w.take();
 }
 
 std::optional<Result<Record>> parse_imdial_line(std::string_view line, bool overlong, const ReadOptions& options,

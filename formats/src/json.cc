@@ -5,10 +5,21 @@
 
 namespace imdial {
 
+namespace {
+bool needs_escape(unsigned char c) { return c < 0x20 || c == '"' || c == '\\'; }
+}  // namespace
+
 void append_json_string(std::string& out, std::string_view text) {
   static constexpr char kHex[] = "0123456789abcdef";
   out += '"';
-  for (unsigned char c : text) {
+  // Runs of bytes that need no escape (nearly all of them) are appended whole.
+  std::size_t i = 0;
+  while (i < text.size()) {
+    std::size_t j = i;
+    while (j < text.size() && !needs_escape(static_cast<unsigned char>(text[j]))) ++j;
+    out.append(text.data() + i, j - i);
+    if (j == text.size()) break;
+    const auto c = static_cast<unsigned char>(text[j]);
     switch (c) {
       case '"': out += "\\\""; break;
       case '\\': out += "\\\\"; break;
@@ -18,14 +29,11 @@ void append_json_string(std::string& out, std::string_view text) {
       case '\b': out += "\\b"; break;
       case '\f': out += "\\f"; break;
       default:
-        if (c < 0x20) {
-          out += "\\u00";
-          out += kHex[c >> 4];
-          out += kHex[c & 15];
-        } else {
-          out += static_cast<char>(c);
-        }
+        out += "\\u00";
+        out += kHex[c >> 4];
+        out += kHex[c & 15];
     }
+    i = j + 1;
   }
   out += '"';
 }
@@ -90,7 +98,10 @@ JsonWriter& JsonWriter::value(double number) {
 }
 JsonWriter& JsonWriter::value(std::int64_t number) {
   separate();
-  out_ += std::to_string(number);
+  char buf[24];
+  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, number);
+  (void)ec;  // 24 bytes hold any int64
+  out_.append(buf, p);
   return *this;
 }
 JsonWriter& JsonWriter::value(bool flag) {

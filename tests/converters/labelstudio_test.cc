@@ -598,6 +598,54 @@ TEST(LabelStudioIngest, ThreadCountChangesNothing) {
   }
 }
 
+// Images decode on their own thread and a record is checked against its image's decoded size
+// when it is committed: the errors still come in file order, next to the other tasks' errors,
+// whatever the thread count, and the max_errors cut still keeps the first ones.
+TEST(LabelStudioIngest, ImageChecksAtCommitKeepFileOrder) {
+  TempDir tmp;
+  fs::create_directories(tmp / "images");
+  fs::copy_file(kImages / "kitchen_0001.png", tmp / "images" / "kitchen_0001.png");
+  spit(tmp / "images" / "broken.png", "\x89PNG not really");
+  const std::string note(3000, 'n');
+  std::string text = "[";
+  for (int i = 0; i < 3000; ++i) {
+    if (i) text += ",\n";
+    std::string image = "kitchen_0001.png";
+    std::string results = rect("t", "R0_target", kGeom) + "," + kUtt;
+    if (i == 100) results = rect("t", "R0_target", kGeom, R"("original_width":641,"original_height":480)") + "," + kUtt;
+    if (i == 1700) image = "broken.png";  // the export gives the size: checked at commit
+    if (i == 2100) {                      // no size in the export: the decode is waited for
+      image = "broken.png";
+      results = rect("t", "R0_target", kGeom, R"("image_rotation":0)") + "," + kUtt;
+    }
+    if (i == 2500) results = rect("t", "no_such_label", kGeom);
+    text += R"({"id": )" + std::to_string(i) + R"(, "data": {"image": ")" + image + R"(", "note": ")" + note +
+            R"("}, "annotations": [{"id": 1, "result": [)" + results + "]}]}";
+  }
+  text += "]";
+  ASSERT_GT(text.size(), std::size_t{8} << 20);  // three batches or more
+  spit(tmp / "big.json", text);
+  for (std::size_t max_errors : {100u, 2u}) {
+    for (unsigned threads : {1u, 2u, 5u}) {
+      IngestOptions o = options_for(tmp / "big.json", tmp / "images");
+      o.output = tmp / "out.jsonl";
+      o.threads = threads;
+      o.max_errors = max_errors;
+      IngestReport r = ingest_labelstudio(o);
+      EXPECT_FALSE(fs::exists(o.output));
+      ASSERT_EQ(r.errors.size(), max_errors == 2 ? 2u : 4u) << threads << " threads";
+      EXPECT_NE(r.errors[0].str().find("task 100: annotation 1: original_width/original_height: the export says 641x480 but"),
+                std::string::npos) << r.errors[0].str();
+      EXPECT_NE(r.errors[1].str().find("broken.png"), std::string::npos) << r.errors[1].str();
+      EXPECT_NE(r.errors[1].str().find("cannot decode image"), std::string::npos) << r.errors[1].str();
+      if (max_errors == 2) continue;
+      EXPECT_NE(r.errors[2].str().find("cannot decode image"), std::string::npos) << r.errors[2].str();
+      EXPECT_NE(r.errors[3].str().find("unknown label 'no_such_label'"), std::string::npos) << r.errors[3].str();
+      EXPECT_EQ(r.records, 3000u - 4u);
+    }
+  }
+}
+
 TEST(LabelStudioIngest, RoundingIsOptIn) {
   const std::string text = task_with(rect("t", "R0_target", R"("x":27.08333333333334,"y":10.1,"width":10,"height":10)") + "," + kUtt);
   IngestOptions o = options_for("mem.json");

@@ -18,4 +18,13 @@ struct ImageInfo {
 // Decodes the image once; errors name the file.
 Result<ImageInfo> read_image_info(const std::filesystem::path& path);
 
+// read_image_info in two steps, for callers that hash at once and decode later or elsewhere:
+// the bytes and their sha256, then the size the bytes decode to (errors name `path`).
+struct ImageFile {
+  std::string bytes;
+  std::string sha256;
+};
+Result<ImageFile> read_image_file(const std::filesystem::path& path);
+Result<Size> decoded_image_size(const std::string& bytes, const std::filesystem::path& path);
+
 }  // namespace imdial

@@ -48,6 +48,8 @@ Status check_record_references(const Record& record);
 
 // The canonical one-line JSON of a record, without the trailing '\n'.
 std::string format_imdial_record(const Record& record);
+// The same, appended to `out` (no newline), for writers that batch many records in one buffer.
+void append_imdial_record(std::string& out, const Record& record);
 
 LoadedDataset read_imdial(std::istream& in, std::string_view name, const ReadOptions& options = {});
 LoadedDataset read_imdial_file(const std::filesystem::path& path, const ReadOptions& options = {});

@@ -21,6 +21,8 @@ class JsonWriter {
   // defaults (", " and ": "), used where a file is meant to look like the reference's.
   enum class Style { kCompact, kPython };
   explicit JsonWriter(Style style = Style::kCompact) : style_(style) {}
+  // Appends to `buffer` (e.g. one reused for many documents); take() hands it back.
+  JsonWriter(std::string buffer, Style style) : style_(style), out_(std::move(buffer)) {}
 
   JsonWriter& begin_object();
   JsonWriter& end_object();
