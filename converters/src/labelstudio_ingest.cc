@@ -53,7 +53,15 @@ constexpr double kPercentEps = 0.01;  // tolerance on [0, 100] (percent)
 // One result item, reduced to what assembling a dialogue needs (shared by JSON and JSON_MIN).
 struct Item {
   enum class Kind { kBox, kText, kCategory, kLink } kind = Kind::kBox;
-  std::string path;    // for messages
+  // Its field path, built only for a message: "WHERE: result[INDEX]TAIL" (JSON), or `fixed`
+  // (JSON_MIN). `where` is the annotation's, which outlives its items.
+  const std::string* where = nullptr;
+  std::size_t index = 0;
+  const char* tail = "";
+  std::string fixed;
+  std::string path() const {
+    return where ? *where + ": result[" + std::to_string(index) + "]" + tail : fixed;
+  }
   std::string region;  // result id (kBox, kCategory), "" when unknown
   std::vector<std::string> labels;
   bool has_geometry = false;
@@ -213,6 +221,57 @@ bool get_string(element e, std::string_view key, std::string& out) {
 }
 
 std::string type_of(element e) { return std::string(json_type_name(e)); }
+
+// The keys of a result object that ingest reads, found in one pass over the object (at_key scans
+// the keys again on every call, and a result is asked for up to a dozen). As with at_key, the
+// first of a repeated key wins.
+class ResultKeys {
+ public:
+  enum Key { kType, kFromName, kToName, kId, kValue, kImageRotation, kOriginalWidth, kOriginalHeight, kParentId,
+             kFromId, kToId, kLabels, kCount };
+  explicit ResultKeys(object o) {
+    for (auto field : o) {
+      const int k = slot(field.key);
+      if (k >= 0 && !found_[k]) {
+        found_[k] = true;
+        values_[k] = field.value;
+      }
+    }
+  }
+  bool get(Key k, element& out) const {
+    if (!found_[k]) return false;
+    out = values_[k];
+    return true;
+  }
+  // False when missing or not a string.
+  bool string(Key k, std::string_view& out) const {
+    return found_[k] && values_[k].get(out) == simdjson::SUCCESS;
+  }
+  // "" when missing or not a string.
+  std::string_view string_or_empty(Key k) const {
+    std::string_view s;
+    return string(k, s) ? s : std::string_view();
+  }
+
+ private:
+  static int slot(std::string_view key) {
+    auto is = [&](std::string_view name, Key k) { return key == name ? static_cast<int>(k) : -1; };
+    switch (key.size()) {
+      case 2: return is("id", kId);
+      case 4: return is("type", kType);
+      case 5: return key[0] == 'v' ? is("value", kValue) : is("to_id", kToId);
+      case 6: return is("labels", kLabels);
+      case 7: return key[0] == 't' ? is("to_name", kToName) : is("from_id", kFromId);
+      case 8: return is("parentID", kParentId);
+      case 9: return is("from_name", kFromName);
+      case 14: return key[0] == 'i' ? is("image_rotation", kImageRotation) : is("original_width", kOriginalWidth);
+      case 15: return is("original_height", kOriginalHeight);
+      default: return -1;
+    }
+  }
+  std::array<element, kCount> values_{};
+  std::array<bool, kCount> found_{};
+};
 
 // A record made by a worker, committed (duplicate check, output, count) in task order by merge().
 struct Emitted {
@@ -451,21 +510,23 @@ class Ingester {
     return {};
   }
 
+  // The readers below take the field path as a callable, called only for a message.
   // Reads the geometry keys of a rectangle value.
-  bool geometry(element value, Item& item, const ls::TaskText& t, const std::string& path) {
+  template <class Path>
+  bool geometry(element value, Item& item, const ls::TaskText& t, const Path& path) {
     const char* keys[] = {"x", "y", "width", "height"};
     double* dst[] = {&item.x, &item.y, &item.w, &item.h};
     for (int k = 0; k < 4; ++k) {
       element v;
       if (value.at_key(keys[k]).get(v) != simdjson::SUCCESS || !v.is_number() || v.get(*dst[k]) != simdjson::SUCCESS) {
-        error(t, path + ".value." + keys[k], value.at_key(keys[k]).error() ? "missing" : "expected a number, got " + type_of(v));
+        error(t, path() + ".value." + keys[k], value.at_key(keys[k]).error() ? "missing" : "expected a number, got " + type_of(v));
         return false;
       }
     }
     element rot;
     if (value.at_key("rotation").get(rot) == simdjson::SUCCESS) {
       if (!rot.is_number() || rot.get(item.rotation) != simdjson::SUCCESS) {
-        error(t, path + ".value.rotation", "expected a number, got " + type_of(rot));
+        error(t, path() + ".value.rotation", "expected a number, got " + type_of(rot));
         return false;
       }
     }
@@ -473,21 +534,30 @@ class Ingester {
     return true;
   }
 
-  bool original_size(element holder, Item& item, const ls::TaskText& t, const std::string& path) {
+  template <class Path>
+  bool original_size(element holder, Item& item, const ls::TaskText& t, const Path& path) {
     element w, h;
-    const bool hw = holder.at_key("original_width").get(w) == simdjson::SUCCESS && !w.is_null();
-    const bool hh = holder.at_key("original_height").get(h) == simdjson::SUCCESS && !h.is_null();
+    const bool hw = holder.at_key("original_width").get(w) == simdjson::SUCCESS;
+    const bool hh = holder.at_key("original_height").get(h) == simdjson::SUCCESS;
+    return original_size(hw, w, hh, h, item, t, path);
+  }
+  // The same, from the two values when present.
+  template <class Path>
+  bool original_size(bool hw, element w, bool hh, element h, Item& item, const ls::TaskText& t, const Path& path) {
+    hw = hw && !w.is_null();
+    hh = hh && !h.is_null();
     if (!hw && !hh) return true;  // filled from the decoded image later
     std::int64_t W = 0, H = 0;
     if (!hw || !hh || w.get(W) != simdjson::SUCCESS || h.get(H) != simdjson::SUCCESS || W <= 0 || H <= 0) {
-      error(t, path + (hw ? ".original_height" : ".original_width"), "expected a positive integer pixel size");
+      error(t, path() + (hw ? ".original_height" : ".original_width"), "expected a positive integer pixel size");
       return false;
     }
     item.size = Size{static_cast<int>(W), static_cast<int>(H)};
     return true;
   }
 
-  bool strings_of(element v, std::vector<std::string>& out, const ls::TaskText& t, const std::string& path) {
+  template <class Path>
+  bool strings_of(element v, std::vector<std::string>& out, const ls::TaskText& t, const Path& path) {
     std::string_view s;
     if (v.get(s) == simdjson::SUCCESS) {  // JSON_MIN writes single entries bare
       out.emplace_back(s);
@@ -495,7 +565,7 @@ class Ingester {
     }
     array a;
     if (v.get(a) != simdjson::SUCCESS) {
-      error(t, path, "expected a list of strings, got " + type_of(v));
+      error(t, path(), "expected a list of strings, got " + type_of(v));
       return false;
     }
     std::size_t i = 0;
@@ -508,7 +578,7 @@ class Ingester {
         continue;
       }
       if (e.get(s) != simdjson::SUCCESS) {
-        error(t, path + "[" + std::to_string(i) + "]", "expected a string, got " + type_of(e));
+        error(t, path() + "[" + std::to_string(i) + "]", "expected a string, got " + type_of(e));
         return false;
       }
       out.emplace_back(s);
@@ -531,26 +601,32 @@ class Ingester {
         error(t, path(), "expected an object, got " + type_of(e));
         return false;
       }
-      std::string type, from_name, id;
-      get_string(e, "type", type);
+      const ResultKeys keys(object(e.get_object().value_unsafe()));
+      using K = ResultKeys::Key;
+      const std::string_view type = keys.string_or_empty(K::kType);
+      std::string_view from_name, id = keys.string_or_empty(K::kId);
       if (type == "relation") {
         Item it;
         it.kind = Item::Kind::kLink;
-        it.path = path();
-        if (!get_string(e, "from_id", it.from) || !get_string(e, "to_id", it.to)) {
-          error(t, it.path, "relation without from_id/to_id");
+        it.where = &where;
+        it.index = i;
+        std::string_view from, to;
+        if (!keys.string(K::kFromId, from) || !keys.string(K::kToId, to)) {
+          error(t, it.path(), "relation without from_id/to_id");
           return false;
         }
+        it.from = from;
+        it.to = to;
         element labels;
-        if (e.at_key("labels").get(labels) == simdjson::SUCCESS && !map_.link_relations.empty()) {
+        if (keys.get(K::kLabels, labels) && !map_.link_relations.empty()) {
           std::vector<std::string> l;
-          if (!strings_of(labels, l, t, it.path + ".labels")) return false;
+          if (!strings_of(labels, l, t, [&] { return it.path() + ".labels"; })) return false;
           const bool linking = l.empty() || std::any_of(l.begin(), l.end(), [&](const std::string& s) {
             return std::find(map_.link_relations.begin(), map_.link_relations.end(), s) != map_.link_relations.end();
           });
           if (!linking) {
             if (!opt_.ignore_unknown) {
-              error(t, it.path + ".labels", "relation label '" + (l.empty() ? "" : l[0]) +
+              error(t, it.path() + ".labels", "relation label '" + (l.empty() ? "" : l[0]) +
                                                 "' is not a link in the mapping (link_relations); see --ignore-unknown");
               return false;
             }
@@ -560,30 +636,29 @@ class Ingester {
         items.push_back(std::move(it));
         continue;
       }
-      if (!get_string(e, "from_name", from_name)) {
+      if (!keys.string(K::kFromName, from_name)) {
         error(t, path() + ".from_name", "missing");
         return false;
       }
-      get_string(e, "id", id);
       element value;
-      if (e.at_key("value").get(value) != simdjson::SUCCESS || !value.is_object()) {
+      if (!keys.get(K::kValue, value) || !value.is_object()) {
         error(t, path() + ".value", "missing or not an object");
         return false;
       }
       if (from_name == map_.box_control) {
         if (type != "rectanglelabels" && type != "rectangle" && type != "labels") {
-          error(t, path() + ".type", "'" + type + "' for the box control '" + from_name + "' (expected rectanglelabels)");
+          error(t, path() + ".type", "'" + std::string(type) + "' for the box control '" + std::string(from_name) +
+                                         "' (expected rectanglelabels)");
           return false;
         }
-        std::string to_name;
-        get_string(e, "to_name", to_name);
+        const std::string_view to_name = keys.string_or_empty(K::kToName);
         if (to_name != map_.image_tag) {
-          error(t, path() + ".to_name", "'" + to_name + "' is not the image tag '" + map_.image_tag + "'");
+          error(t, path() + ".to_name", "'" + std::string(to_name) + "' is not the image tag '" + map_.image_tag + "'");
           return false;
         }
         std::int64_t image_rotation = 0;
         element ir;
-        if (e.at_key("image_rotation").get(ir) == simdjson::SUCCESS) {
+        if (keys.get(K::kImageRotation, ir)) {
           double d = 0;
           if (ir.get(d) != simdjson::SUCCESS && ir.get(image_rotation) != simdjson::SUCCESS) image_rotation = 0;
           else image_rotation = static_cast<std::int64_t>(std::lround(d));
@@ -596,24 +671,30 @@ class Ingester {
         }
         Item it;
         it.kind = Item::Kind::kBox;
-        it.path = path();
-        it.region = id.empty() ? "#" + std::to_string(i) : id;
+        it.where = &where;
+        it.index = i;
+        it.region = id.empty() ? "#" + std::to_string(i) : std::string(id);
         for (std::string_view key : {"rectanglelabels", "labels"}) {
           element l;
           if (value.at_key(key).get(l) == simdjson::SUCCESS &&
-              !strings_of(l, it.labels, t, it.path + ".value." + std::string(key)))
+              !strings_of(l, it.labels, t, [&] { return it.path() + ".value." + std::string(key); }))
             return false;
         }
         element has_x;
         if (type != "labels" || value.at_key("x").get(has_x) == simdjson::SUCCESS) {
-          if (!geometry(value, it, t, it.path)) return false;
-          if (!original_size(e, it, t, it.path)) return false;
+          auto box_path = [&] { return it.path(); };
+          if (!geometry(value, it, t, box_path)) return false;
+          element w, h;
+          const bool hw = keys.get(K::kOriginalWidth, w), hh = keys.get(K::kOriginalHeight, h);
+          if (!original_size(hw, w, hh, h, it, t, box_path)) return false;
         }
-        std::string parent;
-        if (get_string(e, "parentID", parent) && !parent.empty()) {
+        std::string_view parent;
+        if (keys.string(K::kParentId, parent) && !parent.empty()) {
           Item link;
           link.kind = Item::Kind::kLink;
-          link.path = it.path + ".parentID";
+          link.where = it.where;
+          link.index = it.index;
+          link.tail = ".parentID";
           link.from = it.region;
           link.to = parent;
           items.push_back(std::move(it));
@@ -626,30 +707,32 @@ class Ingester {
       if (const TextRole* role = map_.text_role_of(from_name)) {
         Item it;
         it.kind = Item::Kind::kText;
-        it.path = path();
+        it.where = &where;
+        it.index = i;
         it.role = *role;
         element text;
         if (value.at_key("text").get(text) != simdjson::SUCCESS) {
-          error(t, it.path + ".value.text", "missing (" + from_name + " is a TextArea in the mapping)");
+          error(t, it.path() + ".value.text", "missing (" + std::string(from_name) + " is a TextArea in the mapping)");
           return false;
         }
-        if (!strings_of(text, it.text, t, it.path + ".value.text")) return false;
+        if (!strings_of(text, it.text, t, [&] { return it.path() + ".value.text"; })) return false;
         items.push_back(std::move(it));
         continue;
       }
       if (!map_.category_control.empty() && from_name == map_.category_control) {
         Item it;
         it.kind = Item::Kind::kCategory;
-        it.path = path();
+        it.where = &where;
+        it.index = i;
         it.region = id;
         element text;
         if (value.at_key("text").get(text) != simdjson::SUCCESS && value.at_key("choices").get(text) != simdjson::SUCCESS) {
-          error(t, it.path + ".value", "a category needs text or choices");
+          error(t, it.path() + ".value", "a category needs text or choices");
           return false;
         }
-        if (!strings_of(text, it.text, t, it.path + ".value")) return false;
+        if (!strings_of(text, it.text, t, [&] { return it.path() + ".value"; })) return false;
         if (id.empty()) {
-          error(t, it.path + ".id", "a category must belong to a region (perRegion, same id as its box)");
+          error(t, it.path() + ".id", "a category must belong to a region (perRegion, same id as its box)");
           return false;
         }
         items.push_back(std::move(it));
@@ -657,10 +740,10 @@ class Ingester {
       }
       if (is_ignored(from_name)) continue;
       if (opt_.ignore_unknown) {
-        skip(task_id_, ann_id_, id, "unknown control '" + from_name + "' (" + type + ")");
+        skip(task_id_, ann_id_, std::string(id), "unknown control '" + std::string(from_name) + "' (" + std::string(type) + ")");
         continue;
       }
-      error(t, path() + ".from_name", "unknown control '" + from_name + "' (type " + type +
+      error(t, path() + ".from_name", "unknown control '" + std::string(from_name) + "' (type " + std::string(type) +
                                           ") not in the mapping; see --mapping or --ignore-unknown");
       return false;
     }
@@ -687,6 +770,7 @@ class Ingester {
     for (auto field : object(root.get_object().value_unsafe())) {
       const std::string key(field.key);
       const std::string path = awhere + "." + key;
+      auto at_path = [&] { return path; };
       if (key == map_.box_control) {
         array list;
         if (field.value.get(list) != simdjson::SUCCESS) {
@@ -698,29 +782,30 @@ class Ingester {
           const std::string ipath = path + "[" + std::to_string(k) + "]";
           Item it;
           it.kind = Item::Kind::kBox;
-          it.path = ipath;
+          it.fixed = ipath;
           it.region = "#" + std::to_string(k++);
           element l;
-          if (v.at_key("rectanglelabels").get(l) == simdjson::SUCCESS && !strings_of(l, it.labels, t, ipath)) return more();
-          if (!geometry(v, it, t, ipath) || !original_size(v, it, t, ipath)) return more();
+          auto at = [&] { return ipath; };
+          if (v.at_key("rectanglelabels").get(l) == simdjson::SUCCESS && !strings_of(l, it.labels, t, at)) return more();
+          if (!geometry(v, it, t, at) || !original_size(v, it, t, at)) return more();
           items.push_back(std::move(it));
         }
       } else if (const TextRole* role = map_.text_role_of(key)) {
         Item it;
         it.kind = Item::Kind::kText;
-        it.path = path;
+        it.fixed = path;
         it.role = *role;
         array list;
         if (field.value.get(list) == simdjson::SUCCESS) {
           for (element v : list) {
             element text;
             if (v.is_object() && v.at_key("text").get(text) == simdjson::SUCCESS) {
-              if (!strings_of(text, it.text, t, path)) return more();
-            } else if (!strings_of(v, it.text, t, path)) {
+              if (!strings_of(text, it.text, t, at_path)) return more();
+            } else if (!strings_of(v, it.text, t, at_path)) {
               return more();
             }
           }
-        } else if (!strings_of(field.value, it.text, t, path)) {
+        } else if (!strings_of(field.value, it.text, t, at_path)) {
           return more();
         }
         items.push_back(std::move(it));
@@ -730,12 +815,12 @@ class Ingester {
           for (element v : list) {
             Item it;
             it.kind = Item::Kind::kCategory;
-            it.path = path;
+            it.fixed = path;
             element text;
             Item g;
             if (v.is_object() && (v.at_key("text").get(text) == simdjson::SUCCESS ||
                                   v.at_key("choices").get(text) == simdjson::SUCCESS) &&
-                strings_of(text, it.text, t, path) && geometry(v, g, t, path)) {
+                strings_of(text, it.text, t, at_path) && geometry(v, g, t, at_path)) {
               it.category_geometry = std::array<double, 4>{g.x, g.y, g.w, g.h};
               items.push_back(std::move(it));
             } else {
@@ -772,10 +857,11 @@ class Ingester {
     std::shared_ptr<const ImageCache::Image> image;
   };
   // Resolution, the relative path and the decode happen once per distinct reference.
-  Result<ResolvedImage> image_info(const std::string& reference, const std::string& field) {
+  // `where` + ": data." + the key names the field, in messages only.
+  Result<ResolvedImage> image_info(const std::string& reference, const std::string& where) {
     if (auto hit = refs_.find(reference); hit != refs_.end()) return hit->second;
     std::filesystem::path resolved;
-    auto image = resolve_image(reference, field, resolved);
+    auto image = resolve_image(reference, where + ": data." + map_.image_key, resolved);
     if (!image) return image.error();
     ResolvedImage r{record_image_file(resolved), *image};
     refs_.emplace(reference, r);
@@ -798,9 +884,10 @@ class Ingester {
 
   // data[cloud_key]: absent = no cloud; otherwise a reference resolved like the image's (under
   // --clouds, else --images). The file must exist; it is read only by the grasp commands.
-  Result<std::optional<CloudRef>> cloud_of(element data, const std::string& field) {
+  Result<std::optional<CloudRef>> cloud_of(element data, const std::string& where) {
     element value;
     if (data.at_key(map_.cloud_key).get(value) != simdjson::SUCCESS || value.is_null()) return std::optional<CloudRef>{};
+    const std::string field = where + ": data." + map_.cloud_key;
     std::string_view reference;
     if (value.get(reference) != simdjson::SUCCESS || reference.empty())
       return make_error("not a non-empty string (the point cloud reference), got " + type_of(value), field);
@@ -841,7 +928,7 @@ class Ingester {
     Record rec;
     std::shared_ptr<const ImageCache::Image> image;
     if (!opt_.images_dir.empty()) {
-      auto img = image_info(reference, where + ": data." + map_.image_key);
+      auto img = image_info(reference, where);
       if (!img) return fail_outcome(img.error());
       image = img->image;
       rec.image.file = img->file;
@@ -850,7 +937,7 @@ class Ingester {
       rec.image.file = ls::image_local_name(reference);
     }
     if (!map_.cloud_key.empty()) {
-      auto cloud = cloud_of(data, where + ": data." + map_.cloud_key);
+      auto cloud = cloud_of(data, where);
       if (!cloud) return fail_outcome(cloud.error());
       rec.cloud = std::move(*cloud);
     }
@@ -880,7 +967,7 @@ class Ingester {
       const Item& it = items[b];
       if (!it.size) continue;
       if (size && *size != *it.size)
-        return fail_outcome(it.path + ".original_width",
+        return fail_outcome(it.path() + ".original_width",
                             std::to_string(it.size->width) + "x" + std::to_string(it.size->height) +
                                 " differs from " + std::to_string(size->width) + "x" + std::to_string(size->height) +
                                 " given by another region of the same image");
@@ -902,7 +989,7 @@ class Ingester {
     }
     if (!size) {
       if (!boxes.empty())
-        return fail_outcome(items[boxes[0]].path + ".original_width",
+        return fail_outcome(items[boxes[0]].path() + ".original_width",
                             "missing, and no --images folder to read the image's size from");
       size = Size{0, 0};
     }
@@ -919,7 +1006,7 @@ class Ingester {
         const auto* r = map_.roles_of(l);
         if (!r) {
           if (!opt_.ignore_unknown)
-            return fail_outcome(it.path + ".value.rectanglelabels",
+            return fail_outcome(it.path() + ".value.rectanglelabels",
                                 "unknown label '" + l + "' (not in the mapping); see --mapping or --ignore-unknown");
           skip(task_id, ann.id, it.region, "unknown label '" + l + "' ignored");
           continue;
@@ -927,10 +1014,10 @@ class Ingester {
         for (const auto& role : *r)
           if (std::find(roles[k].begin(), roles[k].end(), role) == roles[k].end()) roles[k].push_back(role);
       }
-      if (!it.has_geometry) return fail_outcome(it.path, "labels for region '" + it.region + "' which has no rectangle");
+      if (!it.has_geometry) return fail_outcome(it.path(), "labels for region '" + it.region + "' which has no rectangle");
       if (roles[k].empty()) {
         if (!opt_.ignore_unknown)
-          return fail_outcome(it.path + ".value", "box '" + it.region + "' has no label (expected one of the mapping's labels)");
+          return fail_outcome(it.path() + ".value", "box '" + it.region + "' has no label (expected one of the mapping's labels)");
         skip(task_id, ann.id, it.region, it.labels.empty() ? "box without a label" : "box with no known label skipped");
         keep[k] = false;
         continue;
@@ -940,7 +1027,7 @@ class Ingester {
       const char* bad = out_of(it.x) ? "x" : out_of(it.y) ? "y" : nullptr;
       if (!bad && it.rotation == 0) bad = out_of(it.x + it.w) ? "width" : out_of(it.y + it.h) ? "height" : nullptr;
       if (bad)
-        return fail_outcome(it.path + ".value." + bad,
+        return fail_outcome(it.path() + ".value." + bad,
                             "outside [0, 100] percent (x=" + std::to_string(it.x) + ", y=" + std::to_string(it.y) +
                                 ", width=" + std::to_string(it.w) + ", height=" + std::to_string(it.h) + ")");
       if (it.w < 0 || it.h < 0) warn("negative width/height normalised", where + ": region " + it.region);
@@ -949,14 +1036,14 @@ class Ingester {
       Box b = r.box;
       const double ex = kPercentEps * size->width / 100, ey = kPercentEps * size->height / 100;
       if (b.x1 < -ex || b.y1 < -ey || b.x2 > size->width + ex || b.y2 > size->height + ey)
-        return fail_outcome(it.path + ".value", "the rotated rectangle leaves the image (" + to_string(b) + ")");
+        return fail_outcome(it.path() + ".value", "the rotated rectangle leaves the image (" + to_string(b) + ")");
       Box c = clip(b, *size);
       if (c != b) {
         warn("box clipped to the image (within the 0.01 % tolerance)", where + ": region " + it.region);
         b = c;
       }
       if (opt_.round_pixels) b = {std::round(b.x1), std::round(b.y1), std::round(b.x2), std::round(b.y2)};
-      if (!b.proper()) return fail_outcome(it.path + ".value", "empty box (" + to_string(b) + ")");
+      if (!b.proper()) return fail_outcome(it.path() + ".value", "empty box (" + to_string(b) + ")");
       px[k] = b;
     }
 
@@ -972,7 +1059,7 @@ class Ingester {
       if (it.kind != Item::Kind::kLink) continue;
       auto a = index_of.find(it.from), b = index_of.find(it.to);
       if (a == index_of.end() || b == index_of.end())
-        return fail_outcome(it.path, "links region '" + (a == index_of.end() ? it.from : it.to) + "', which has no box");
+        return fail_outcome(it.path(), "links region '" + (a == index_of.end() ? it.from : it.to) + "', which has no box");
       has_links = true;
       parent[find(parent, a->second)] = find(parent, b->second);
     }
@@ -998,7 +1085,7 @@ class Ingester {
         }
         if (best >= map_.iou_threshold) {
           if (second >= map_.iou_threshold && best - second < 1e-9)
-            return fail_outcome(items[boxes[k]].path, "box '" + items[boxes[k]].region + "' matches the R_0 boxes '" +
+            return fail_outcome(items[boxes[k]].path(), "box '" + items[boxes[k]].region + "' matches the R_0 boxes '" +
                                                           items[boxes[best_j]].region + "' and '" +
                                                           items[boxes[second_j]].region + "' equally (IoU " +
                                                           std::to_string(best) + "); link it with a relation");
@@ -1047,7 +1134,7 @@ class Ingester {
         }
       } else {
         auto f = index_of.find(it.region);
-        if (f == index_of.end()) return fail_outcome(it.path + ".id", "category for region '" + it.region + "', which has no box");
+        if (f == index_of.end()) return fail_outcome(it.path() + ".id", "category for region '" + it.region + "', which has no box");
         k = f->second;
       }
       std::string cat;
@@ -1232,8 +1319,21 @@ IngestReport run(const IngestOptions& options, std::string_view file,
   for (unsigned i = 0; i < threads; ++i)
     workers.push_back(std::make_unique<Ingester>(options, *mapping, std::string(file), images));
   std::unordered_set<std::string> ids;
+  // Line buffers go back and forth between the workers and commit(), so each is grown (and its
+  // pages faulted in) once, not once per chunk.
+  std::mutex spare_mu;
+  std::vector<std::string> spare_lines;
   auto work = [&](ls::TaskChunk& batch, unsigned w) {
     BatchResult out;
+    {
+      std::lock_guard lock(spare_mu);
+      if (!spare_lines.empty()) {
+        out.lines = std::move(spare_lines.back());
+        spare_lines.pop_back();
+      }
+    }
+    out.lines.clear();
+    out.emitted.reserve(batch.tasks.size());
     workers[w]->set_output(&out.part, &out.emitted, &out.lines);
     for (const ls::TaskText& t : batch.tasks) {
       auto root = parsers[w].parse(t, file);
@@ -1301,6 +1401,10 @@ IngestReport run(const IngestOptions& options, std::string_view file,
       if (options.keep_records) rep.dataset.push_back(std::move(*e.record));
     }
     if (rep.errors.empty()) write_run();
+    {
+      std::lock_guard lock(spare_mu);
+      spare_lines.push_back(std::move(b.lines));
+    }
     errors_upto(b.part.errors.size());
     rep.tasks += b.part.tasks;
     rep.json_min = rep.json_min || b.part.json_min;

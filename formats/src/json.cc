@@ -43,7 +43,7 @@ void append_json_number(std::string& out, double value) {
   char buf[32];
   auto [p, ec] = std::to_chars(buf, buf + sizeof buf, value);
   (void)ec;  // 32 bytes always suffice for the shortest form of a double
-  out.append(buf, p);
+  out.append(buf, static_cast<std::size_t>(p - buf));
 }
 
 void JsonWriter::separate() {
@@ -101,7 +101,7 @@ JsonWriter& JsonWriter::value(std::int64_t number) {
   char buf[24];
   auto [p, ec] = std::to_chars(buf, buf + sizeof buf, number);
   (void)ec;  // 24 bytes hold any int64
-  out_.append(buf, p);
+  out_.append(buf, static_cast<std::size_t>(p - buf));
   return *this;
 }
 JsonWriter& JsonWriter::value(bool flag) {
