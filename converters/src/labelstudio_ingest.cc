@@ -1401,6 +1401,7 @@ IngestReport run(const IngestOptions& options, std::string_view file,
       if (options.keep_records) rep.dataset.push_back(std::move(*e.record));
     }
     if (rep.errors.empty()) write_run();
+    if (sink) sink->start_writeback();
     {
       std::lock_guard lock(spare_mu);
       spare_lines.push_back(std::move(b.lines));

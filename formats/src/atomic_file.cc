@@ -40,7 +40,21 @@ Status AtomicFile::open(const std::filesystem::path& target, bool binary) {
   out_.open(temp_, binary ? std::ios::binary | std::ios::trunc : std::ios::trunc);
   if (!out_) return file_error(target, std::string("cannot write: ") + std::strerror(errno));
   open_ = true;
+  sync_fd_ = ::open(temp_.c_str(), O_RDONLY | O_CLOEXEC);
+  written_back_ = 0;
   return {};
+}
+
+void AtomicFile::start_writeback(std::uint64_t min_bytes) {
+  if (!open_ || sync_fd_ < 0) return;
+  const auto at = out_.tellp();
+  if (at < 0 || static_cast<std::uint64_t>(at) < written_back_ + min_bytes) return;
+  out_.flush();
+  const auto upto = static_cast<std::uint64_t>(at);
+  // Linux: start the write-out of the range, do not wait (a hint: errors surface at the fsync).
+  ::sync_file_range(sync_fd_, static_cast<off_t>(written_back_), static_cast<off_t>(upto - written_back_),
+                    SYNC_FILE_RANGE_WRITE);
+  written_back_ = upto;
 }
 
 Status AtomicFile::commit() {
@@ -52,7 +66,8 @@ Status AtomicFile::commit() {
   }
   out_.close();
   // fsync the data before the rename so a crash cannot leave a renamed but empty file.
-  int fd = ::open(temp_.c_str(), O_RDONLY);
+  int fd = sync_fd_ >= 0 ? sync_fd_ : ::open(temp_.c_str(), O_RDONLY | O_CLOEXEC);
+  sync_fd_ = -1;
   if (fd >= 0) {
     ::fsync(fd);
     ::close(fd);
@@ -68,6 +83,8 @@ Status AtomicFile::commit() {
 }
 
 void AtomicFile::abort() {
+  if (sync_fd_ >= 0) ::close(sync_fd_);
+  sync_fd_ = -1;
   if (!open_) return;
   out_.close();
   std::error_code ec;

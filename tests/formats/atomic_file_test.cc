@@ -34,6 +34,36 @@ TEST(AtomicFile, UncommittedWriteLeavesTheOldFileAndNoTemporary) {
   EXPECT_EQ(files_in(dir.path()), 1u);
 }
 
+// Writing back early changes nothing visible: the target is still the old file until commit, an
+// abort still leaves it, and a commit has every byte.
+TEST(AtomicFile, StartingWritebackEarlyKeepsTheFileAtomic) {
+  testing::TempDir dir;
+  testing::spit(dir / "out", "old");
+  std::string want;
+  {
+    AtomicFile f;
+    ASSERT_TRUE(f.open(dir / "out").ok());
+    f.stream() << std::string(5000, 'a');
+    f.start_writeback(0);
+    f.stream() << std::string(3, 'b');
+    f.start_writeback(1u << 20);  // below the threshold: nothing to do
+    EXPECT_EQ(testing::slurp(dir / "out"), "old");
+  }
+  EXPECT_EQ(testing::slurp(dir / "out"), "old");
+  EXPECT_EQ(files_in(dir.path()), 1u);
+  AtomicFile f;
+  ASSERT_TRUE(f.open(dir / "out").ok());
+  for (int k = 0; k < 50; ++k) {
+    const std::string piece(1000 + k, static_cast<char>('a' + k % 26));
+    f.stream() << piece;
+    want += piece;
+    f.start_writeback(k % 3 == 0 ? 0 : 4096);
+  }
+  ASSERT_TRUE(f.commit().ok());
+  EXPECT_EQ(testing::slurp(dir / "out"), want);
+  EXPECT_EQ(files_in(dir.path()), 1u);
+}
+
 TEST(AtomicFile, MissingFolderIsAnErrorNamingTheFile) {
   testing::TempDir dir;
   Status s = write_file_atomically(dir / "nope" / "out", "x");

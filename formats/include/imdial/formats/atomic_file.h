@@ -3,6 +3,7 @@
 // (or none), never part of a file; an AtomicFile destroyed without commit() removes its temporary.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -22,6 +23,10 @@ class AtomicFile {
   // Creates the temporary file; the target's folder must exist.
   Status open(const std::filesystem::path& target, bool binary = true);
   std::ostream& stream() { return out_; }
+  // For large outputs, called now and then while writing: starts the disk write of what has been
+  // written since the last call, once that is at least `min_bytes`, without waiting for it, so the
+  // fsync in commit() has only the tail left to wait for.
+  void start_writeback(std::uint64_t min_bytes = std::uint64_t{8} << 20);
   // Flushes, fsyncs and renames over the target.
   Status commit();
   // Drops the temporary file.
@@ -32,6 +37,8 @@ class AtomicFile {
   std::filesystem::path temp_;
   std::ofstream out_;
   bool open_ = false;
+  int sync_fd_ = -1;                 // the temporary file, for start_writeback and the fsync
+  std::uint64_t written_back_ = 0;   // bytes whose write-out has been started
 };
 
 // Writes `bytes` to `target` atomically.
