@@ -225,6 +225,25 @@ std::string type_of(element e) { return std::string(json_type_name(e)); }
 // The keys of a result object that ingest reads, found in one pass over the object (at_key scans
 // the keys again on every call, and a result is asked for up to a dozen). As with at_key, the
 // first of a repeated key wins.
+// Region id -> index, for the few boxes of one annotation: a sorted vector of views into the
+// items (which outlive it), not a hash map allocating a node per region. First insert wins.
+class RegionIndex {
+ public:
+  std::pair<std::size_t, bool> emplace(std::string_view id, std::size_t value) {
+    auto it = std::lower_bound(entries_.begin(), entries_.end(), id, [](const auto& e, std::string_view k) { return e.first < k; });
+    if (it != entries_.end() && it->first == id) return {it->second, false};
+    entries_.insert(it, {id, value});
+    return {value, true};
+  }
+  const std::size_t* find(std::string_view id) const {
+    auto it = std::lower_bound(entries_.begin(), entries_.end(), id, [](const auto& e, std::string_view k) { return e.first < k; });
+    return it != entries_.end() && it->first == id ? &it->second : nullptr;
+  }
+
+ private:
+  std::vector<std::pair<std::string_view, std::size_t>> entries_;
+};
+
 class ResultKeys {
  public:
   enum Key { kType, kFromName, kToName, kId, kValue, kImageRotation, kOriginalWidth, kOriginalHeight, kParentId,
@@ -943,17 +962,16 @@ class Ingester {
     }
     // Regions: gather box parts by region id.
     std::vector<std::size_t> boxes;
-    std::unordered_map<std::string, std::size_t> by_id;
-    std::vector<std::size_t> parts_of;  // for each item, the box item it belongs to
+    RegionIndex by_id;
     for (std::size_t i = 0; i < items.size(); ++i) {
       Item& it = items[i];
       if (it.kind != Item::Kind::kBox) continue;
-      auto [pos, fresh] = by_id.emplace(it.region, i);
+      auto [first, fresh] = by_id.emplace(it.region, i);
       if (fresh) {
         boxes.push_back(i);
         continue;
       }
-      Item& base = items[pos->second];  // a `labels` item or a perRegion repeat of the same region
+      Item& base = items[first];  // a `labels` item or a perRegion repeat of the same region
       for (auto& l : it.labels)
         if (std::find(base.labels.begin(), base.labels.end(), l) == base.labels.end()) base.labels.push_back(l);
       if (!base.has_geometry && it.has_geometry) {
@@ -1051,17 +1069,16 @@ class Ingester {
     // redrawn stage boxes to the R_0 boxes.
     std::vector<std::size_t> parent(boxes.size());
     std::iota(parent.begin(), parent.end(), 0);
-    std::unordered_map<std::string, std::size_t> index_of;
+    RegionIndex index_of;
     for (std::size_t k = 0; k < boxes.size(); ++k)
       if (keep[k]) index_of.emplace(items[boxes[k]].region, k);
     bool has_links = false;
     for (const Item& it : items) {
       if (it.kind != Item::Kind::kLink) continue;
-      auto a = index_of.find(it.from), b = index_of.find(it.to);
-      if (a == index_of.end() || b == index_of.end())
-        return fail_outcome(it.path(), "links region '" + (a == index_of.end() ? it.from : it.to) + "', which has no box");
+      const std::size_t *a = index_of.find(it.from), *b = index_of.find(it.to);
+      if (!a || !b) return fail_outcome(it.path(), "links region '" + (!a ? it.from : it.to) + "', which has no box");
       has_links = true;
-      parent[find(parent, a->second)] = find(parent, b->second);
+      parent[find(parent, *a)] = find(parent, *b);
     }
     auto primary = [&](std::size_t k) {
       return std::any_of(roles[k].begin(), roles[k].end(), [](const BoxRole& r) {
@@ -1098,16 +1115,19 @@ class Ingester {
     }
     // Regions in order of their first box.
     std::vector<Region_> regs;
-    std::unordered_map<std::size_t, std::size_t> reg_of_root;
+    constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+    std::vector<std::size_t> reg_of_root(boxes.size(), kNone);  // roots are box indices
     std::vector<std::size_t> reg_of_box(boxes.size(), 0);
     for (std::size_t k = 0; k < boxes.size(); ++k) {
       if (!keep[k]) continue;
-      const std::size_t root = find(parent, k);
-      auto [it, fresh] = reg_of_root.emplace(root, regs.size());
-      if (fresh) regs.emplace_back();
-      Region_& g = regs[it->second];
+      std::size_t& reg = reg_of_root[find(parent, k)];
+      if (reg == kNone) {
+        reg = regs.size();
+        regs.emplace_back();
+      }
+      Region_& g = regs[reg];
       g.boxes.push_back(k);
-      reg_of_box[k] = it->second;
+      reg_of_box[k] = reg;
       for (const auto& r : roles[k])
         if (std::find(g.roles.begin(), g.roles.end(), r) == g.roles.end()) g.roles.push_back(r);
     }
@@ -1133,9 +1153,9 @@ class Ingester {
           continue;
         }
       } else {
-        auto f = index_of.find(it.region);
-        if (f == index_of.end()) return fail_outcome(it.path() + ".id", "category for region '" + it.region + "', which has no box");
-        k = f->second;
+        const std::size_t* f = index_of.find(it.region);
+        if (!f) return fail_outcome(it.path() + ".id", "category for region '" + it.region + "', which has no box");
+        k = *f;
       }
       std::string cat;
       for (const auto& s : it.text) cat += (cat.empty() ? "" : " ") + trim(s);
