@@ -3,6 +3,9 @@
 // instantiated here from its implementation header rather than taken from libpcl_segmentation:
 // that library drags in pcl_features and pcl_filters, whose loading cost ~75 ms at the start of
 // every imdial command; the RANSAC models themselves still come from libpcl_sample_consensus.
+// Not in the sanitizer build (IMDIAL_PCL_SEGMENTATION_LIBRARY): under AddressSanitizer Eigen
+// switches to its own aligned allocator, which cannot free what the uninstrumented PCL libraries
+// allocated with malloc, so there the whole class comes from libpcl_segmentation, as before.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -16,7 +19,9 @@
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
+#if !IMDIAL_PCL_SEGMENTATION_LIBRARY
 #include <pcl/segmentation/impl/sac_segmentation.hpp>
+#endif
 
 #include "imdial/grasp/og.h"
 

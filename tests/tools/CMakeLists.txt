@@ -7,9 +7,12 @@ target_include_directories(test_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # Start-up stays light: every command pays for the shared libraries the binary needs. OpenCV's
 # codecs (GDAL, GDCM, ...: ~120 libraries, 0.13 s) load on first use from a module, and PCL's
 # segmentation/features/filters/io are not linked at all (grasp/src/og.cc, grasp/src/pcd.cc).
-add_test(NAME imdial_startup_libraries
-  COMMAND sh -c "readelf -d \"$1\" | grep NEEDED > /dev/null && ! readelf -d \"$1\" | grep -E 'NEEDED.*(opencv_imgcodecs|pcl_(segmentation|features|filters|io))'"
-          _ $<TARGET_FILE:imdial>)
+# (Not in the sanitizer build, which takes SACSegmentation from pcl_segmentation: grasp/src/og.cc.)
+if(NOT IMDIAL_SANITIZE)
+  add_test(NAME imdial_startup_libraries
+    COMMAND sh -c "readelf -d \"$1\" | grep NEEDED > /dev/null && ! readelf -d \"$1\" | grep -E 'NEEDED.*(opencv_imgcodecs|pcl_(segmentation|features|filters|io))'"
+            _ $<TARGET_FILE:imdial>)
+endif()
 
 # The binary's malloc is the one configured (tools/CMakeLists.txt, IMDIAL_ALLOCATOR).
 if(IMDIAL_BINARY_ALLOCATOR STREQUAL "jemalloc")
