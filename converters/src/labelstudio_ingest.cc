@@ -78,7 +78,7 @@ struct Annotation {
   std::string id;
   bool prediction = false;
   bool ground_truth = false;
-  std::string updated_at, created_at;
+  std::string_view updated_at, created_at;  // into the task's DOM, which outlives the choice
   std::optional<SourceValue> annotator;
 };
 
@@ -419,7 +419,8 @@ class Ingester {
     }
     for (const Annotation* a : chosen) {
       const std::string awhere = where + ": " + (a->prediction ? "prediction " : "annotation ") + a->id;
-      std::vector<Item> items;
+      std::vector<Item>& items = items_;  // reused: its buffer grows once, not per task
+      items.clear();
       task_id_ = *id;
       ann_id_ = a->id;
       if (!full_items(a->result, t, awhere, items)) return more();
@@ -461,8 +462,8 @@ class Ingester {
       return false;
     }
     if (a.at_key("ground_truth").get(ann.ground_truth) != simdjson::SUCCESS) ann.ground_truth = false;
-    get_string(a, "updated_at", ann.updated_at);
-    get_string(a, "created_at", ann.created_at);
+    if (a.at_key("updated_at").get(ann.updated_at) != simdjson::SUCCESS) ann.updated_at = {};
+    if (a.at_key("created_at").get(ann.created_at) != simdjson::SUCCESS) ann.created_at = {};
     element by;
     if (a.at_key("completed_by").get(by) == simdjson::SUCCESS) {
       // An int user id (current exports) or {id, email, ...} (older builds).
@@ -505,7 +506,7 @@ class Ingester {
         for (const auto* a : all)
           if (key(a) == key(best)) tied.push_back(a);
         if (tied.size() > 1)
-          return make_error("annotations " + ids(tied) + " are equally latest (" + key(best) +
+          return make_error("annotations " + ids(tied) + " are equally latest (" + std::string(key(best)) +
                                 "); choose with --annotations ground-truth or each",
                             "annotations");
         chosen = {best};
@@ -1303,6 +1304,7 @@ class Ingester {
   std::filesystem::path out_dir_;
   std::unordered_map<std::string, ResolvedImage> refs_;  // by reference (this worker's)
   std::string task_id_, ann_id_;  // for listing skipped unknown controls
+  std::vector<Item> items_;
 };
 
 Result<LabelStudioMapping> load_mapping(const IngestOptions& opt) {
