@@ -244,13 +244,51 @@ class RegionIndex {
   std::vector<std::pair<std::string_view, std::size_t>> entries_;
 };
 
-class ResultKeys {
- public:
+// A result's own keys.
+struct ResultKeyTable {
   enum Key { kType, kFromName, kToName, kId, kValue, kImageRotation, kOriginalWidth, kOriginalHeight, kParentId,
              kFromId, kToId, kLabels, kCount };
-  explicit ResultKeys(object o) {
+  static int slot(std::string_view key) {
+    auto is = [&](std::string_view name, Key k) { return key == name ? static_cast<int>(k) : -1; };
+    switch (key.size()) {
+      case 2: return is("id", kId);
+      case 4: return is("type", kType);
+      case 5: return key[0] == 'v' ? is("value", kValue) : is("to_id", kToId);
+      case 6: return is("labels", kLabels);
+      case 7: return key[0] == 't' ? is("to_name", kToName) : is("from_id", kFromId);
+      case 8: return is("parentID", kParentId);
+      case 9: return is("from_name", kFromName);
+      case 14: return key[0] == 'i' ? is("image_rotation", kImageRotation) : is("original_width", kOriginalWidth);
+      case 15: return is("original_height", kOriginalHeight);
+      default: return -1;
+    }
+  }
+};
+// The keys of a result's value (and of a JSON_MIN box).
+struct ValueKeyTable {
+  enum Key { kX, kY, kWidth, kHeight, kRotation, kRectangleLabels, kLabels, kText, kChoices, kCount };
+  static int slot(std::string_view key) {
+    auto is = [&](std::string_view name, Key k) { return key == name ? static_cast<int>(k) : -1; };
+    switch (key.size()) {
+      case 1: return key[0] == 'x' ? kX : key[0] == 'y' ? kY : -1;
+      case 4: return is("text", kText);
+      case 5: return is("width", kWidth);
+      case 6: return key[0] == 'h' ? is("height", kHeight) : is("labels", kLabels);
+      case 7: return is("choices", kChoices);
+      case 8: return is("rotation", kRotation);
+      case 15: return is("rectanglelabels", kRectangleLabels);
+      default: return -1;
+    }
+  }
+};
+
+template <class Table>
+class ObjectKeys : public Table {
+ public:
+  using Key = typename Table::Key;
+  explicit ObjectKeys(object o) {
     for (auto field : o) {
-      const int k = slot(field.key);
+      const int k = Table::slot(field.key);
       if (k >= 0 && !found_[k]) {
         found_[k] = true;
         values_[k] = field.value;
@@ -273,24 +311,11 @@ class ResultKeys {
   }
 
  private:
-  static int slot(std::string_view key) {
-    auto is = [&](std::string_view name, Key k) { return key == name ? static_cast<int>(k) : -1; };
-    switch (key.size()) {
-      case 2: return is("id", kId);
-      case 4: return is("type", kType);
-      case 5: return key[0] == 'v' ? is("value", kValue) : is("to_id", kToId);
-      case 6: return is("labels", kLabels);
-      case 7: return key[0] == 't' ? is("to_name", kToName) : is("from_id", kFromId);
-      case 8: return is("parentID", kParentId);
-      case 9: return is("from_name", kFromName);
-      case 14: return key[0] == 'i' ? is("image_rotation", kImageRotation) : is("original_width", kOriginalWidth);
-      case 15: return is("original_height", kOriginalHeight);
-      default: return -1;
-    }
-  }
-  std::array<element, kCount> values_{};
-  std::array<bool, kCount> found_{};
+  std::array<element, Table::kCount> values_{};
+  std::array<bool, Table::kCount> found_{};
 };
+using ResultKeys = ObjectKeys<ResultKeyTable>;
+using ValueKeys = ObjectKeys<ValueKeyTable>;
 
 // A record made by a worker, committed (duplicate check, output, count) in task order by merge().
 struct Emitted {
@@ -534,17 +559,28 @@ class Ingester {
   // Reads the geometry keys of a rectangle value.
   template <class Path>
   bool geometry(element value, Item& item, const ls::TaskText& t, const Path& path) {
-    const char* keys[] = {"x", "y", "width", "height"};
+    if (!value.is_object()) {
+      error(t, path() + ".value.x", "missing");
+      return false;
+    }
+    return geometry(ValueKeys(object(value.get_object().value_unsafe())), item, t, path);
+  }
+  template <class Path>
+  bool geometry(const ValueKeys& value, Item& item, const ls::TaskText& t, const Path& path) {
+    using K = ValueKeys::Key;
+    const char* names[] = {"x", "y", "width", "height"};
+    const K keys[] = {K::kX, K::kY, K::kWidth, K::kHeight};
     double* dst[] = {&item.x, &item.y, &item.w, &item.h};
     for (int k = 0; k < 4; ++k) {
       element v;
-      if (value.at_key(keys[k]).get(v) != simdjson::SUCCESS || !v.is_number() || v.get(*dst[k]) != simdjson::SUCCESS) {
-        error(t, path() + ".value." + keys[k], value.at_key(keys[k]).error() ? "missing" : "expected a number, got " + type_of(v));
+      const bool found = value.get(keys[k], v);
+      if (!found || !v.is_number() || v.get(*dst[k]) != simdjson::SUCCESS) {
+        error(t, path() + ".value." + names[k], !found ? "missing" : "expected a number, got " + type_of(v));
         return false;
       }
     }
     element rot;
-    if (value.at_key("rotation").get(rot) == simdjson::SUCCESS) {
+    if (value.get(K::kRotation, rot)) {
       if (!rot.is_number() || rot.get(item.rotation) != simdjson::SUCCESS) {
         error(t, path() + ".value.rotation", "expected a number, got " + type_of(rot));
         return false;
@@ -694,16 +730,18 @@ class Ingester {
         it.where = &where;
         it.index = i;
         it.region = id.empty() ? "#" + std::to_string(i) : std::string(id);
-        for (std::string_view key : {"rectanglelabels", "labels"}) {
+        const ValueKeys vkeys(object(value.get_object().value_unsafe()));
+        for (const auto& label_key : {std::pair{ValueKeys::kRectangleLabels, "rectanglelabels"},
+                                      std::pair{ValueKeys::kLabels, "labels"}}) {
           element l;
-          if (value.at_key(key).get(l) == simdjson::SUCCESS &&
-              !strings_of(l, it.labels, t, [&] { return it.path() + ".value." + std::string(key); }))
+          if (vkeys.get(label_key.first, l) &&
+              !strings_of(l, it.labels, t, [&] { return it.path() + ".value." + label_key.second; }))
             return false;
         }
         element has_x;
-        if (type != "labels" || value.at_key("x").get(has_x) == simdjson::SUCCESS) {
+        if (type != "labels" || vkeys.get(ValueKeys::kX, has_x)) {
           auto box_path = [&] { return it.path(); };
-          if (!geometry(value, it, t, box_path)) return false;
+          if (!geometry(vkeys, it, t, box_path)) return false;
           element w, h;
           const bool hw = keys.get(K::kOriginalWidth, w), hh = keys.get(K::kOriginalHeight, h);
           if (!original_size(hw, w, hh, h, it, t, box_path)) return false;
