@@ -1,7 +1,7 @@
-// Streaming the root of a Label Studio export: the array is cut into its elements by a small
-// bracket/string scanner (SSE2, baseline on x86-64), and each element is parsed on its own with
-// simdjson's DOM parser (which picks the fastest kernel at run time). Memory stays at one chunk
-// plus one task, whatever the file size.
+// Streaming the root of a Label Studio export: the file is read in chunks, each chunk is cut
+// into its elements by a bracket/string scanner (SSE2, baseline on x86-64), and each element is
+// parsed on its own, in place, with simdjson's DOM parser (which picks the fastest kernel at run
+// time). Memory is the chunks in use, whatever the file size.
 #include <cmath>
 #include <cstring>
 #include <fstream>
