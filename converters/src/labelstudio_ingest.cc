@@ -228,15 +228,20 @@ std::string type_of(element e) { return std::string(json_type_name(e)); }
 // Region id -> index, for the few boxes of one annotation: a sorted vector of views into the
 // items (which outlive it), not a hash map allocating a node per region. First insert wins.
 class RegionIndex {
+  template <class Entries>  // const or not
+  static auto lower(Entries& entries, std::string_view id) {
+    return std::lower_bound(entries.begin(), entries.end(), id, [](const auto& e, std::string_view k) { return e.first < k; });
+  }
+
  public:
   std::pair<std::size_t, bool> emplace(std::string_view id, std::size_t value) {
-    auto it = std::lower_bound(entries_.begin(), entries_.end(), id, [](const auto& e, std::string_view k) { return e.first < k; });
+    auto it = lower(entries_, id);
     if (it != entries_.end() && it->first == id) return {it->second, false};
     entries_.insert(it, {id, value});
     return {value, true};
   }
   const std::size_t* find(std::string_view id) const {
-    auto it = std::lower_bound(entries_.begin(), entries_.end(), id, [](const auto& e, std::string_view k) { return e.first < k; });
+    auto it = lower(entries_, id);
     return it != entries_.end() && it->first == id ? &it->second : nullptr;
   }
 

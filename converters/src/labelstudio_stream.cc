@@ -244,10 +244,10 @@ Status for_each_task_chunk_in_text(std::string_view text, std::string_view file_
   TaskChunk chunk;
   RootSplitter s(file_name, chunk.tasks);
   // Views into `text`, cut into chunks of about chunk_bytes; the splitter sees one window at a time.
-  std::size_t at = 0;
-  std::size_t done = 0;  // bytes before this are consumed
+  std::size_t at = 0;    // where the last window ended
+  std::size_t done = 0;  // bytes before this are consumed (done <= at)
   while (true) {
-    const std::size_t end = std::min(text.size(), std::max(at, done) + chunk_bytes);
+    const std::size_t end = std::min(text.size(), at + chunk_bytes);
     const bool eof = end == text.size();
     auto consumed = s.feed(text.data() + done, end - done, text.size() - done, done, eof);
     if (!chunk.tasks.empty() && !fn(chunk)) return {};
