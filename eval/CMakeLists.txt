@@ -1,9 +1,12 @@
 # imdial_eval: the evaluator (metrics, intervals, reports, plots, viz). Depends on imdial_formats.
 add_library(imdial_eval
   src/evaluate.cc
+  src/evaluator.cc
   src/plot.cc
   src/predictions.cc
   src/render.cc
+  src/run_eval.cc
+  src/score.cc
   src/stats.cc
   src/viz.cc
 )

@@ -7,6 +7,7 @@ add_library(imdial_formats
   src/image.cc
   src/image_codecs.cc
   src/imdial_io.cc
+  src/imdial_reader.cc
   src/json.cc
   src/json_read.cc
   src/lines.cc

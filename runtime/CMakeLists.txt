@@ -10,6 +10,8 @@ add_library(imdial_runtime
   src/baseline.cc
   src/synthetic.cc
   src/users.cc
+  src/pragmatic.cc
+  src/question_strategy.cc
   src/dialogue.cc
   src/run.cc
   src/draw.cc

@@ -78,22 +78,6 @@ Result<Size> parse_size(std::string_view text) {
   return make_error("'" + std::string(text) + "' is not a size WIDTHxHEIGHT (e.g. 640x480)", "--size");
 }
 
-Result<Box> parse_box(std::string_view text) {
-  double v[4];
-  const char* p = text.data();
-  const char* end = text.data() + text.size();
-  for (int i = 0; i < 4; ++i) {
-    auto r = std::from_chars(p, end, v[i]);
-    if (r.ec != std::errc()) break;
-    p = r.ptr;
-    if (i < 3) {
-      if (p == end || *p != ',') break;
-      ++p;
-    } else if (p == end) {
-      return Box{v[0], v[1], v[2], v[3]};
-    }
-  }
-  return make_error("'" + std::string(text) + "' is not a box x1,y1,x2,y2");
-}
+Result<Box> parse_box(std::string_view text) { return box_from_text(text); }
 
 }  // namespace imdial::tools

@@ -39,7 +39,7 @@ int run_eval(int argc, char** argv) {
   app.add_option("-o,--output", output, "write the report to FILE (atomically) instead of stdout");
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   for (const auto& f : files) o.predictions.emplace_back(f);
-  o.efficiency = efficiency == "reference" ? eval::EfficiencyRule::kReference : eval::EfficiencyRule::kPaper;
+  o.efficiency = *eval::parse_hit_rule(efficiency);  // CLI11 checked the name
   auto fmt = eval::parse_report_format(format);
   if (!fmt) return report_error(fmt.error());
   // The paper's Table 1 is methods x splits: LaTeX always breaks down by split.

@@ -117,7 +117,7 @@ int run_dequantize(int argc, char** argv) {
   const Box box = q.from_bins(k, *size);
   if (a.format == OutputFormat::kJson) {
     JsonWriter w;
-    w.begin_object().key("box").begin_array().value(box.x1).value(box.y1).value(box.x2).value(box.y2).end_array().end_object();
+    w.begin_object().key("box").value(box).end_object();
     std::cout << w.str() << '\n';
   } else {
     std::cout << to_string(box) << '\n';

@@ -14,5 +14,5 @@ add_library(imdial_validators
 target_include_directories(imdial_validators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imdial_validators
   PUBLIC imdial_formats
-  PRIVATE opencv_core opencv_imgproc opencv_img_hash)
+  PRIVATE imdial_eval opencv_core opencv_imgproc opencv_img_hash)
 target_include_directories(imdial_validators SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -17,6 +17,7 @@
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/hash.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/imdial_reader.h"
 #include "imdial/formats/json.h"
 
 namespace imdial::converters {
@@ -280,7 +281,7 @@ void append_jsonl_row(std::string& out, const ExportExample& e, const Record& re
   w.key("image").value(image_path);
   w.key("image_size").begin_array().value(rec.image.width).value(rec.image.height).end_array();
   w.key("boxes").begin_array();
-  for (const Box& b : e.boxes) w.begin_array().value(b.x1).value(b.y1).value(b.x2).value(b.y2).end_array();
+  for (const Box& b : e.boxes) w.value(b);
   w.end_array();
   w.key("bins").begin_array();
   for (const auto& k : e.bins) w.begin_array().value(k[0]).value(k[1]).value(k[2]).value(k[3]).end_array();
@@ -558,11 +559,9 @@ ExportReport export_dataset(const ExportOptions& o) {
   settings.compat_reference = compat;
   settings.repair_texts = !compat;
 
-  std::ifstream in(o.dataset, std::ios::binary);
-  if (!in) {
-    Error e = make_error("cannot open file");
-    e.file = o.dataset.string();
-    report.errors.push_back(e);
+  std::ifstream in;
+  if (auto s = ImdialReader::open(o.dataset, in); !s) {
+    report.errors.push_back(s.error());
     return report;
   }
   const bool tsv = o.format == ExportFormat::kOfaTsv;
@@ -575,13 +574,12 @@ ExportReport export_dataset(const ExportOptions& o) {
   // Unique ids are not checked here: that needs memory per record (imdial validate checks them).
   ReadOptions read_options;
   read_options.check_unique_ids = false;
-  ImdialReader reader(in, o.dataset.string(), read_options);
+  ImdialReader reader(read_options);
   std::map<Split, std::int64_t> next_index;  // idx column: position within the split
-  Record rec;
   std::vector<ExportExample> examples;
   std::string row;
-  bool write_failed = false;
-  while (reader.next(rec)) {
+  // Returns false (stop reading) when a write fails.
+  const Status read = reader.read(in, o.dataset.string(), [&](Record&& rec, std::int64_t line) {
     ++report.records;
     const std::int64_t index = next_index[rec.split]++;
     examples.clear();
@@ -599,7 +597,7 @@ ExportReport export_dataset(const ExportOptions& o) {
       count_text_repairs(rec, settings, report.counts);
     }
     // After an error nothing will be written: only look for more errors.
-    if (examples.empty() || !report.errors.empty() || !reader.errors().empty()) continue;
+    if (examples.empty() || !report.errors.empty() || !reader.errors().empty()) return true;
     const std::filesystem::path image = resolve_relative(o.dataset, rec.image.file);
     std::shared_ptr<const std::string> base64;
     std::string image_path;
@@ -608,9 +606,9 @@ ExportReport export_dataset(const ExportOptions& o) {
       if (!entry) {
         Error e = make_error(entry.error().str(), "image.file");
         e.file = o.dataset.string();
-        e.line = reader.line();
+        e.line = line;
         report.errors.push_back(std::move(e));
-        continue;
+        return true;
       }
       base64 = entry->base64;
     } else {
@@ -629,13 +627,13 @@ ExportReport export_dataset(const ExportOptions& o) {
       }
       if (!s) {
         report.errors.push_back(s.error());
-        write_failed = true;
-        break;
+        return false;
       }
     }
-    if (write_failed) break;
-  }
+    return true;
+  });
   for (const Error& e : reader.errors()) report.errors.push_back(e);
+  if (!read) report.errors.push_back(read.error());
   if (!report.errors.empty()) {
     outputs.discard();
     report.files.clear();

@@ -3,6 +3,7 @@
 #include <charconv>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/imdial_io.h"
 #include "labelstudio_internal.h"
 
 namespace imdial::converters {
@@ -111,8 +112,8 @@ Status LabelStudioMapping::check() const {
   if (!(iou_threshold > 0 && iou_threshold <= 1)) return make_error("must be in (0, 1]", "iou_threshold");
   if (cloud_format == CloudFormat::kDepth16Png && (!cloud_intrinsics || !cloud_depth_scale))
     return make_error("depth16-png needs intrinsics and depth_scale", "cloud");
-  if (cloud_intrinsics && !(cloud_intrinsics->fx > 0 && cloud_intrinsics->fy > 0))
-    return make_error("fx and fy must be > 0", "cloud.intrinsics");
+  if (cloud_intrinsics)
+    if (auto s = check_intrinsics(*cloud_intrinsics); !s) return make_error(s.error().message, "cloud.intrinsics");
   if (cloud_depth_scale && !(*cloud_depth_scale > 0)) return make_error("must be > 0", "cloud.depth_scale");
   return {};
 }
@@ -213,13 +214,7 @@ Result<LabelStudioMapping> parse_labelstudio_mapping(std::string_view json, std:
       }
       if (auto ie = c.get("intrinsics")) {
         JsonObject in = r.object(*ie, "cloud.intrinsics");
-        Intrinsics k;
-        k.fx = in.number("fx");
-        k.fy = in.number("fy");
-        k.cx = in.number("cx");
-        k.cy = in.number("cy");
-        in.no_other_keys();
-        m.cloud_intrinsics = k;
+        m.cloud_intrinsics = read_intrinsics(in);
       }
       if (auto v = c.opt_number("depth_scale")) m.cloud_depth_scale = *v;
       c.no_other_keys();

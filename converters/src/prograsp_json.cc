@@ -58,14 +58,9 @@ LoadedDataset read_prograsp_json(std::istream& in, std::string_view file_name, c
     if (cands.valid()) {
       std::size_t k = 0;
       for (auto b : cands.raw()) {
-        JsonArray box = r.array(b, index_path(cands.path(), k++));
-        auto v = box.numbers();
+        const Box box = r.box(b, index_path(cands.path(), k++));
         if (r.failed()) break;
-        if (v.size() != 4) {
-          r.fail(box.path(), "expected 4 numbers [x1, y1, x2, y2], got " + std::to_string(v.size()));
-          break;
-        }
-        rec.regions.push_back(Region{{v[0], v[1], v[2], v[3]}, {}, std::nullopt});
+        rec.regions.push_back(Region{box, {}, std::nullopt});
         rec.candidates.push_back(static_cast<int>(rec.regions.size() - 1));
       }
     }
@@ -147,7 +142,7 @@ Status write_prograsp_json(std::ostream& out, const std::vector<Record>& records
     w.key("bbox_cands").begin_array();
     for (int idx : order) {
       const Box& b = rec.regions.at(static_cast<std::size_t>(idx)).box;
-      w.begin_array().value(b.x1).value(b.y1).value(b.x2).value(b.y2).end_array();
+      w.value(b);
     }
     w.end_array();
     w.key("gt_bbox").value(static_cast<std::int64_t>(t - order.begin()));

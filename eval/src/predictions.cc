@@ -23,51 +23,6 @@ Error located(Error e, std::string_view file, std::int64_t line) {
   return e;
 }
 
-// The common case without building a field path: an array of 4 finite numbers.
-bool fast_box(simdjson::dom::element e, Box& out) {
-  simdjson::dom::array a;
-  if (e.get_array().get(a) != simdjson::SUCCESS || a.size() != 4) return false;
-  double v[4];
-  int i = 0;
-  for (simdjson::dom::element x : a) {
-    if (!x.is_number() || x.get_double().get(v[i]) != simdjson::SUCCESS || !std::isfinite(v[i])) return false;
-    ++i;
-  }
-  out = {v[0], v[1], v[2], v[3]};
-  return true;
-}
-
-// [x1, y1, x2, y2] of finite numbers; the slow path only runs to name what is wrong.
-Box read_box(FieldReader& r, simdjson::dom::element e, const std::string& path) {
-  if (Box b; fast_box(e, b)) return b;
-  JsonArray a = r.array(e, path);
-  if (!a.valid()) return {};
-  if (a.size() != 4) {
-    r.fail(path, "expected 4 numbers [x1, y1, x2, y2], got " + std::to_string(a.size()));
-    return {};
-  }
-  auto v = a.numbers();
-  if (r.failed()) return {};
-  for (double x : v)
-    if (!std::isfinite(x)) {
-      r.fail(path, "coordinates must be finite numbers");
-      return {};
-    }
-  return {v[0], v[1], v[2], v[3]};
-}
-
-std::optional<Box> read_optional_box(FieldReader& r, simdjson::dom::element e, const std::string& path) {
-  if (e.is_null()) return std::nullopt;
-  if (Box b; fast_box(e, b)) return b;
-  Box b = read_box(r, e, path);
-  if (r.failed()) return std::nullopt;
-  return b;
-}
-
-void write_box(JsonWriter& w, const Box& b) {
-  w.begin_array().value(b.x1).value(b.y1).value(b.x2).value(b.y2).end_array();
-}
-
 }  // namespace
 
 Result<Prediction> parse_prediction(std::string_view line, std::string_view file, std::int64_t line_number) {
@@ -88,7 +43,7 @@ Result<Prediction> parse_prediction(std::string_view line, std::string_view file
   if (auto e = o.get("box"); !e) {
     if (o.valid()) r.fail("box", "missing (use null for no prediction)");
   } else {
-    p.box = read_optional_box(r, *e, "box");
+    p.box = r.nullable_box(*e, "box");
   }
   if (auto e = o.get("rounds")) {
     JsonArray rounds = r.array(*e, "rounds");
@@ -108,10 +63,10 @@ Result<Prediction> parse_prediction(std::string_view line, std::string_view file
         PredictedRound round;
         if (auto b = ro.get("box"); !b) {
           r.fail(path("box"), "missing (use null for no prediction)");
-        } else if (Box fb; fast_box(*b, fb)) {
+        } else if (Box fb; box_from_json(*b, fb)) {
           round.box = fb;
         } else if (!b->is_null()) {
-          round.box = read_optional_box(r, *b, path("box"));
+          round.box = r.nullable_box(*b, path("box"));
         }
         if (auto c = ro.get("candidates")) {
           simdjson::dom::array cands;
@@ -122,7 +77,7 @@ Result<Prediction> parse_prediction(std::string_view line, std::string_view file
             std::size_t j = 0;
             for (simdjson::dom::element ce : cands) {
               Box b;
-              if (!fast_box(ce, b)) b = read_box(r, ce, index_path(path("candidates"), j));
+              if (!box_from_json(ce, b)) b = r.box(ce, index_path(path("candidates"), j));
               ++j;
               if (r.failed()) break;
               round.candidates.push_back(b);
@@ -158,16 +113,16 @@ std::string format_prediction(const Prediction& p, std::string_view extra_json) 
   w.begin_object().key("id").value(p.id);
   if (!p.method.empty()) w.key("method").value(p.method);
   w.key("box");
-  if (p.box) write_box(w, *p.box);
+  if (p.box) w.value(*p.box);
   else w.null();
   if (!p.rounds.empty()) {
     w.key("rounds").begin_array();
     for (const PredictedRound& r : p.rounds) {
       w.begin_object().key("box");
-      if (r.box) write_box(w, *r.box);
+      if (r.box) w.value(*r.box);
       else w.null();
       w.key("candidates").begin_array();
-      for (const Box& c : r.candidates) write_box(w, c);
+      for (const Box& c : r.candidates) w.value(c);
       w.end_array();
       if (!r.question.empty()) w.key("question").value(r.question);
       if (!r.answer.empty()) w.key("answer").value(r.answer);

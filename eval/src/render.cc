@@ -58,8 +58,8 @@ std::string p_str(double p) {
   return buf;
 }
 
-std::string rule_text(EfficiencyRule r) {
-  return r == EfficiencyRule::kPaper ? "IoU > 0.5 (paper)" : "IoU >= 0.5 with overlap (reference code)";
+std::string rule_text(HitRule r) {
+  return r == HitRule::kPaper ? "IoU > 0.5 (paper)" : "IoU >= 0.5 with overlap (reference code)";
 }
 
 // A table rendered as aligned text or as markdown.
@@ -345,7 +345,7 @@ std::string render_json(const Report& rep) {
   w.end_array().key("records").value(rep.records).key("thresholds").begin_array();
   for (double t : rep.thresholds) w.value(t);
   w.end_array().key("bootstrap").value(rep.bootstrap).key("seed").value(static_cast<std::int64_t>(rep.seed));
-  w.key("efficiency_rule").value(rep.efficiency == EfficiencyRule::kPaper ? "paper" : "reference");
+  w.key("efficiency_rule").value(to_string(rep.efficiency));
   w.key("methods").begin_array();
   for (std::size_t m = 0; m < rep.methods.size(); ++m) {
     w.begin_object().key("name").value(rep.methods[m]);

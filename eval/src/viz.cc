@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "imdial/eval/score.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/box.h"
 #include "imdial/formats/image_codecs.h"

@@ -1,6 +1,7 @@
 #include "imdial/formats/box.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <numbers>
 
@@ -16,11 +17,6 @@ double iou(const Box& a, const Box& b) {
   const Overlap o = overlap(a, b);
   const double inter = std::max(o.width, 0.0) * std::max(o.height, 0.0);
   return inter / (a.area() + b.area() - inter + 1e-6);
-}
-
-bool is_hit(const Box& prediction, const Box& truth, double tau) {
-  const Overlap o = overlap(prediction, truth);
-  return iou(prediction, truth) >= tau && o.width > 0 && o.height > 0;
 }
 
 Box clip(const Box& box, Size size) {
@@ -52,6 +48,26 @@ std::string to_string(const Box& box) {
     append_json_number(out, box.corners()[i]);
   }
   return out;
+}
+
+Result<Box> box_from_text(std::string_view text) {
+  double v[4];
+  const char* p = text.data();
+  const char* end = text.data() + text.size();
+  for (int i = 0; i < 4; ++i) {
+    auto r = std::from_chars(p, end, v[i]);
+    if (r.ec != std::errc()) break;
+    p = r.ptr;
+    if (i < 3) {
+      if (p == end || *p != ',') break;
+      ++p;
+    } else if (p == end) {
+      if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]) && std::isfinite(v[3])))
+        return make_error("'" + std::string(text) + "' is not a box x1,y1,x2,y2 (coordinates must be finite numbers)");
+      return Box{v[0], v[1], v[2], v[3]};
+    }
+  }
+  return make_error("'" + std::string(text) + "' is not a box x1,y1,x2,y2");
 }
 
 }  // namespace imdial

@@ -1,4 +1,5 @@
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/imdial_reader.h"
 
 #include <cmath>
 #include <fstream>
@@ -20,18 +21,6 @@ bool is_lower_hex_sha256(std::string_view s) {
     if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
   }
   return true;
-}
-
-Box read_box(FieldReader& r, JsonArray a) {
-  Box box;
-  if (!a.valid()) return box;
-  if (a.size() != 4) {
-    r.fail(a.path(), "expected 4 numbers [x1, y1, x2, y2], got " + std::to_string(a.size()));
-    return box;
-  }
-  auto v = a.numbers();
-  if (r.failed()) return box;
-  return {v[0], v[1], v[2], v[3]};
 }
 
 ImageRef read_image(FieldReader& r, JsonObject o) {
@@ -62,14 +51,7 @@ CloudRef read_cloud(FieldReader& r, JsonObject o) {
   }
   if (auto e = o.get("intrinsics")) {
     JsonObject in = r.object(*e, o.path_of("intrinsics"));
-    Intrinsics k;
-    k.fx = in.number("fx");
-    k.fy = in.number("fy");
-    k.cx = in.number("cx");
-    k.cy = in.number("cy");
-    in.no_other_keys();
-    if (in.valid() && (k.fx <= 0 || k.fy <= 0)) r.fail(in.path(), "fx and fy must be positive");
-    c.intrinsics = k;
+    c.intrinsics = read_intrinsics(in);
   }
   c.depth_scale = o.opt_number("depth_scale");
   o.no_other_keys();
@@ -91,7 +73,7 @@ void read_regions(FieldReader& r, JsonArray a, std::vector<Region>& out) {
     const std::string path = index_path(a.path(), i++);
     JsonObject o = r.object(e, path);
     Region region;
-    region.box = read_box(r, o.array("box"));
+    region.box = o.box("box");
     if (auto cat = o.opt_string("category")) region.category = *cat;
     if (auto b = o.get("bins")) {
       JsonArray ba = r.array(*b, o.path_of("bins"));
@@ -348,19 +330,14 @@ void append_imdial_record(std::string& out, const Record& rec) {
     w.key("cloud").begin_object();
     w.key("file").value(c.file);
     w.key("format").value(to_string(c.format));
-    if (c.intrinsics) {
-      w.key("intrinsics").begin_object();
-      w.key("fx").value(c.intrinsics->fx).key("fy").value(c.intrinsics->fy);
-      w.key("cx").value(c.intrinsics->cx).key("cy").value(c.intrinsics->cy);
-      w.end_object();
-    }
+    if (c.intrinsics) write_intrinsics(w.key("intrinsics"), *c.intrinsics);
     if (c.depth_scale) w.key("depth_scale").value(*c.depth_scale);
     w.end_object();
   }
   w.key("regions").begin_array();
   for (const Region& g : rec.regions) {
     w.begin_object();
-    w.key("box").begin_array().value(g.box.x1).value(g.box.y1).value(g.box.x2).value(g.box.y2).end_array();
+    w.key("box").value(g.box);
     if (!g.category.empty()) w.key("category").value(g.category);
     if (g.bins) {
       w.key("bins").begin_array();
@@ -410,58 +387,30 @@ std::optional<Result<Record>> parse_imdial_line(std::string_view line, bool over
   return parse_imdial_record(line, options, file, line_number);
 }
 
-ImdialReader::ImdialReader(std::istream& in, std::string name, ReadOptions options)
-    : lines_(in, limits::kMaxRecordBytes), name_(std::move(name)), options_(options) {}
+namespace {
 
-bool ImdialReader::next(Record& record) {
-  std::string_view text;
-  bool overlong = false;
-  while (lines_.next(text, overlong)) {
-    line_ = lines_.line_number();
-    auto parsed = parse_imdial_line(text, overlong, options_, name_, line_);
-    if (!parsed) continue;  // blank line: no record
-    Result<Record>& rec = *parsed;
-    if (!rec) {
-      errors_.push_back(std::move(rec.error()));
-      continue;
-    }
-    if (options_.check_unique_ids && !ids_.insert(rec->id).second) {
-      Error e = make_error("duplicate record id '" + rec->id + "'", "id");
-      errors_.push_back(located(std::move(e), name_, line_));
-      continue;
-    }
-    record = std::move(rec).value();
-    return true;
-  }
-  if (lines_.bad()) {
-    Error e = make_error("read error");
-    errors_.push_back(located(std::move(e), name_, line_));
-  }
-  return false;
-}
-
-LoadedDataset read_imdial(std::istream& in, std::string_view name, const ReadOptions& options) {
+// read_imdial and read_imdial_file: every record kept, the stopping error after the bad lines.
+template <class Read>
+LoadedDataset read_all(const ReadOptions& options, Read read) {
   LoadedDataset out;
-  ImdialReader reader(in, std::string(name), options);
-  Record rec;
-  while (reader.next(rec)) {
-    out.records.push_back(std::move(rec));
-    out.lines.push_back(reader.line());
-  }
-  out.errors = reader.errors();
+  ImdialReader reader(options);
+  const Status s = read(reader, [&](Record&& r, std::int64_t line) {
+    out.records.push_back(std::move(r));
+    out.lines.push_back(line);
+  });
+  out.errors = reader.take_errors();
+  if (!s) out.errors.push_back(s.error());
   return out;
 }
 
+}  // namespace
+
+LoadedDataset read_imdial(std::istream& in, std::string_view name, const ReadOptions& options) {
+  return read_all(options, [&](ImdialReader& r, auto consume) { return r.read(in, name, consume); });
+}
+
 LoadedDataset read_imdial_file(const std::filesystem::path& path, const ReadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    LoadedDataset out;
-    Error e = make_error("cannot open file");
-    e.file = path.string();
-    out.errors.push_back(std::move(e));
-    return out;
-  }
-  return read_imdial(in, path.string(), options);
+  return read_all(options, [&](ImdialReader& r, auto consume) { return r.read(path, consume); });
 }
 
 void write_imdial(std::ostream& out, const std::vector<Record>& records) {
@@ -481,31 +430,57 @@ std::vector<Error> map_imdial_file(const std::filesystem::path& input, const std
                                    const std::function<Status(Record&)>& fn, std::size_t* count,
                                    const std::function<void(std::size_t done)>& progress) {
   std::vector<Error> errors;
-  std::ifstream in(input, std::ios::binary);
-  if (!in) {
-    Error e = make_error("cannot open file");
-    e.file = input.string();
-    return {e};
-  }
+  std::ifstream in;
+  if (auto s = ImdialReader::open(input, in); !s) return {s.error()};
   AtomicFile out;
   if (auto s = out.open(output); !s) return {s.error()};
-  ImdialReader reader(in, input.string());
-  Record rec;
+  ImdialReader reader;
   std::size_t n = 0;
-  while (reader.next(rec)) {
+  std::string line;
+  const Status read = reader.read(in, input.string(), [&](Record&& rec, std::int64_t line_number) {
     if (auto s = fn(rec); !s) {
-      errors.push_back(located(s.error(), input.string(), reader.line()));
-      continue;
+      errors.push_back(located(s.error(), input.string(), line_number));
+      return;
     }
-    if (errors.empty() && reader.errors().empty()) out.stream() << format_imdial_record(rec) << '\n';
+    if (errors.empty() && reader.errors().empty()) {
+      line.clear();
+      append_imdial_record(line, rec);
+      line += '\n';
+      out.stream() << line;
+    }
     ++n;
     if (progress) progress(n);
-  }
-  errors.insert(errors.begin(), reader.errors().begin(), reader.errors().end());
+  });
+  std::vector<Error> all = reader.take_errors();
+  if (!read) all.push_back(read.error());
+  all.insert(all.end(), errors.begin(), errors.end());
   if (count) *count = n;
-  if (!errors.empty()) return errors;
+  if (!all.empty()) return all;
   if (auto s = out.commit(); !s) return {s.error()};
   return {};
+}
+
+Status check_intrinsics(const Intrinsics& k) {
+  if (!(std::isfinite(k.fx) && std::isfinite(k.fy) && std::isfinite(k.cx) && std::isfinite(k.cy)))
+    return make_error("fx, fy, cx and cy must be finite numbers");
+  if (!(k.fx > 0 && k.fy > 0)) return make_error("fx and fy must be positive");
+  return {};
+}
+
+Intrinsics read_intrinsics(JsonObject& o) {
+  Intrinsics k;
+  k.fx = o.number("fx");
+  k.fy = o.number("fy");
+  k.cx = o.number("cx");
+  k.cy = o.number("cy");
+  o.no_other_keys();
+  if (o.valid())
+    if (auto s = check_intrinsics(k); !s) o.fail(s.error().message);
+  return k;
+}
+
+void write_intrinsics(JsonWriter& w, const Intrinsics& k) {
+  w.begin_object().key("fx").value(k.fx).key("fy").value(k.fy).key("cx").value(k.cx).key("cy").value(k.cy).end_object();
 }
 
 std::filesystem::path resolve_relative(const std::filesystem::path& dataset_file, const std::string& referenced) {

@@ -109,6 +109,10 @@ JsonWriter& JsonWriter::value(bool flag) {
   out_ += flag ? "true" : "false";
   return *this;
 }
+JsonWriter& JsonWriter::value(const Box& box) {
+  return begin_array().value(box.x1).value(box.y1).value(box.x2).value(box.y2).end_array();
+}
+
 JsonWriter& JsonWriter::null() {
   separate();
   out_ += "null";

@@ -102,6 +102,41 @@ bool FieldReader::boolean(element e, const std::string& path) {
   return b;
 }
 
+bool box_from_json(element e, Box& out) {
+  simdjson::dom::array a;
+  if (e.get(a) != simdjson::SUCCESS || a.size() != 4) return false;
+  double v[4];
+  int i = 0;
+  for (element x : a) {
+    if (!x.is_number() || x.get(v[i]) != simdjson::SUCCESS || !std::isfinite(v[i])) return false;
+    ++i;
+  }
+  out = {v[0], v[1], v[2], v[3]};
+  return true;
+}
+
+Box FieldReader::box(element e, const std::string& path) {
+  if (failed()) return {};
+  if (Box b; box_from_json(e, b)) return b;
+  JsonArray a = array(e, path);
+  if (!a.valid()) return {};
+  if (a.size() != 4) {
+    fail(path, "expected 4 numbers [x1, y1, x2, y2], got " + std::to_string(a.size()));
+    return {};
+  }
+  a.numbers();  // names a coordinate that is not a number
+  // Otherwise box_from_json refused four numbers, so one is not finite.
+  if (!failed()) fail(path, "coordinates must be finite numbers");
+  return {};
+}
+
+std::optional<Box> FieldReader::nullable_box(element e, const std::string& path) {
+  if (e.is_null()) return std::nullopt;
+  Box b = box(e, path);
+  if (failed()) return std::nullopt;
+  return b;
+}
+
 // The common, well-typed case without building a field path; false sends the caller to the
 // FieldReader function that names the path and the problem.
 namespace {
@@ -205,6 +240,13 @@ int JsonObject::index(std::string_view key) {
     r_->fail(path_of(key), "expected a non-negative index, got " + std::to_string(i));
   }
   return static_cast<int>(i);
+}
+
+Box JsonObject::box(std::string_view key) {
+  element e = required(key);
+  if (!valid()) return {};
+  if (Box b; box_from_json(e, b)) return b;
+  return r_->box(e, path_of(key));
 }
 
 JsonObject JsonObject::object(std::string_view key) {

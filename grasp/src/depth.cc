@@ -33,7 +33,7 @@ Result<OrganizedCloud> read_depth_png(const std::filesystem::path& path, const I
     e.file = path.string();
     return e;
   };
-  if (!(k.fx > 0 && k.fy > 0)) return err("intrinsics", "fx and fy must be positive");
+  if (auto s = check_intrinsics(k); !s) return err("intrinsics", s.error().message);
   if (!(depth_scale > 0)) return err("depth_scale", "must be positive");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return err("", "cannot open file");

@@ -85,7 +85,7 @@ Accuracy score(const OgResult& r, const LabelledObject& t, double success_mm) {
 std::string format_grasp_line(const std::string& id, const Box& box, const OgResult& r) {
   JsonWriter w;
   w.begin_object().key("id").value(id);
-  w.key("box").begin_array().value(box.x1).value(box.y1).value(box.x2).value(box.y2).end_array();
+  w.key("box").value(box);
   w.key("failure").value(to_string(r.failure));
   if (!r.detail.empty()) w.key("detail").value(r.detail);
   if (r.localised()) {
@@ -237,15 +237,8 @@ Result<std::vector<Episode>> read_episodes(const std::filesystem::path& path, st
     Episode e;
     e.line = line_no;
     e.id = o.string("id");
-    auto b = o.get("box");
-    if (!r.failed() && b && !b->is_null()) {
-      JsonArray a = r.array(*b, "box");
-      auto v = a.numbers();
-      if (!r.failed() && v.size() != 4) r.fail("box", "expected [x1, y1, x2, y2], found " + std::to_string(v.size()) + " numbers");
-      if (!r.failed()) e.box = Box{v[0], v[1], v[2], v[3]};
-    } else if (!r.failed() && !b) {
-      r.fail("box", "missing (the chosen box; null for none)");
-    }
+    if (auto b = o.get("box")) e.box = r.nullable_box(*b, "box");
+    else if (!r.failed()) r.fail("box", "missing (the chosen box; null for none)");
     if (r.failed()) {
       errors.push_back(at_line(r.error(), path, line_no));
       continue;

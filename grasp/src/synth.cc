@@ -8,6 +8,7 @@
 
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/image_codecs.h"
+#include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
 #include "imdial/grasp/synth.h"
 
@@ -339,8 +340,7 @@ Status write_scene(const RenderedScene& r, const SynthCamera& cam, const std::fi
   };
   w.begin_object();
   w.key("width").value(W).key("height").value(H);
-  w.key("intrinsics").begin_object().key("fx").value(cam.intrinsics.fx).key("fy").value(cam.intrinsics.fy);
-  w.key("cx").value(cam.intrinsics.cx).key("cy").value(cam.intrinsics.cy).end_object();
+  write_intrinsics(w.key("intrinsics"), cam.intrinsics);
   w.key("depth_scale").value(0.001);
   w.key("table_plane").begin_array();
   for (int k = 0; k < 4; ++k) w.value(r.table_plane[k]);
@@ -356,7 +356,7 @@ Status write_scene(const RenderedScene& r, const SynthCamera& cam, const std::fi
     vec(o.centre);
     w.key("visible_centroid");
     vec(o.visible_centroid);
-    w.key("box").begin_array().value(o.box.x1).value(o.box.y1).value(o.box.x2).value(o.box.y2).end_array();
+    w.key("box").value(o.box);
     w.key("pixels").value(static_cast<std::int64_t>(o.pixels)).key("height").value(o.height);
     w.end_object();
   }

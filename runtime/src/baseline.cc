@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "imdial/eval/score.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
@@ -215,7 +216,7 @@ std::string category_of(const Record& r, int index) {
 }
 
 bool round_affirmed(const Record& rec, const Round& round) {
-  return is_hit(rec.regions[round.ask].box, rec.regions[rec.target].box, 0.5);
+  return eval::is_hit(rec.regions[round.ask].box, rec.regions[rec.target].box, 0.5);
 }
 
 void recount_totals(BaselineModel& m) {
@@ -406,12 +407,12 @@ BaselineAccuracy evaluate_baseline(const BaselineModel& m, const std::vector<Rec
     calls[0].dialogue = d;
     auto res = backend.call(scene, calls);
     const auto& boxes = (*res)[0].boxes;
-    if (!boxes.empty() && is_hit(boxes[0], target, 0.5)) top1 += 1;
-    if (std::any_of(boxes.begin(), boxes.end(), [&](const Box& b) { return is_hit(b, target, 0.5); })) recall += 1;
+    if (!boxes.empty() && eval::is_hit(boxes[0], target, 0.5)) top1 += 1;
+    if (eval::upper_bound_hit(boxes, target, 0.5)) recall += 1;
     for (const Round& round : rec.rounds) d.turns.push_back({round.question, round.answer});
     calls[0].dialogue = d;
     res = backend.call(scene, calls);
-    if (!(*res)[0].boxes.empty() && is_hit((*res)[0].boxes[0], target, 0.5)) gdh += 1;
+    if (!(*res)[0].boxes.empty() && eval::is_hit((*res)[0].boxes[0], target, 0.5)) gdh += 1;
     for (const Round& round : rec.rounds) {
       ++a.rounds;
       ModuleCall ask;

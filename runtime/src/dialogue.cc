@@ -4,8 +4,11 @@
 #include <cmath>
 #include <random>
 
+#include "imdial/eval/score.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
+#include "imdial/runtime/pragmatic.h"
+#include "question_strategy.h"
 
 namespace imdial::runtime {
 
@@ -66,41 +69,51 @@ Scene make_scene(const Record& record, const std::filesystem::path& dataset_file
 
 namespace {
 
-// w * x, with 0 * -inf = 0: a module whose weight is zero cannot veto a candidate.
-double weighted(double w, double x) { return w == 0 ? 0 : w * x; }
-
-std::vector<double> softmax(const std::vector<double>& s) {
-  std::vector<double> p(s.size(), s.empty() ? 0 : 1.0 / static_cast<double>(s.size()));
-  if (s.empty()) return p;
-  const double mx = *std::max_element(s.begin(), s.end());
-  if (!std::isfinite(mx)) return p;
-  double z = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) z += (p[i] = std::exp(s[i] - mx));
-  for (double& x : p) x /= z;
-  return p;
-}
-
-double entropy(const std::vector<double>& p) {
-  double h = 0;
-  for (double x : p)
-    if (x > 0) h -= x * std::log(x);
-  return h;
-}
-
-int argmax(const std::vector<double>& s, const std::vector<bool>* allowed = nullptr) {
-  int best = -1;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (allowed && !(*allowed)[i]) continue;
-    if (best < 0 || s[i] > s[best]) best = static_cast<int>(i);
-  }
-  return best;
-}
-
 ModuleCall propose_call(const Dialogue& d) {
   ModuleCall c;
   c.kind = CallKind::kPropose;
   c.dialogue = d;
   return c;
+}
+
+// The candidate set after a round's proposals: R grows by the proposed boxes (merged into a
+// candidate they overlap with IoU >= merge_iou when merging is on; plain append as the reference
+// otherwise), each new one with its VG score. Returns the indices proposed this round.
+std::vector<int> add_proposals(const ModuleResult& proposal, const DialogueOptions& o, std::vector<Box>& R,
+                               std::vector<double>& V, std::vector<bool>& asked_before) {
+  std::vector<int> proposed;
+  for (std::size_t i = 0; i < proposal.boxes.size(); ++i) {
+    const Box& b = proposal.boxes[i];
+    int at = -1;
+    if (o.merge)
+      for (std::size_t j = 0; j < R.size() && at < 0; ++j)
+        if (iou(b, R[j]) >= o.merge_iou) at = static_cast<int>(j);
+    if (at < 0) {
+      at = static_cast<int>(R.size());
+      R.push_back(b);
+      V.push_back(proposal.scores[i]);
+      asked_before.push_back(false);
+    }
+    if (std::find(proposed.begin(), proposed.end(), at) == proposed.end()) proposed.push_back(at);
+  }
+  return proposed;
+}
+
+// SilentGrasp (VG on l) and SilentGrasp + GDH (VG on the recorded dialogue): no questions, the
+// highest-VG proposal, into `trace` (which `trip` counts trips on).
+Status run_silent(const Record& record, Trace& trace, const ModuleTrip& trip) {
+  Dialogue d{record.utterance, {}};
+  if (trace.options.method == Method::kGdh) {
+    if (record.rounds.empty())
+      return make_error("gdh feeds VG the recorded dialogue, and this record has none", "record " + record.id);
+    for (const Round& r : record.rounds) d.turns.push_back({r.question, r.answer});
+  }
+  auto res = trip({propose_call(d)});
+  if (!res) return res.error();
+  trace.proposals = (*res)[0].boxes;
+  trace.proposal_vg = (*res)[0].scores;
+  if (int b = argmax(trace.proposal_vg); b >= 0) trace.box = trace.proposals[b];
+  return {};
 }
 
 }  // namespace
@@ -115,7 +128,7 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
     trace.target = record.regions[record.target].box;
   const std::string where = "record " + record.id;
   std::size_t trip_no = 0;
-  auto trip = [&](const std::vector<ModuleCall>& calls) -> Result<std::vector<ModuleResult>> {
+  const ModuleTrip trip = [&](const std::vector<ModuleCall>& calls) -> Result<std::vector<ModuleResult>> {
     auto r = modules.call(scene, calls);
     ++trip_no;
     if (!r) {
@@ -129,24 +142,19 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
     ++trace.trips;
     return r;
   };
-  Dialogue d{record.utterance, {}};
-
   if (o.method == Method::kSilent || o.method == Method::kGdh) {
-    if (o.method == Method::kGdh) {
-      if (record.rounds.empty()) return make_error("gdh feeds VG the recorded dialogue, and this record has none", where);
-      for (const Round& r : record.rounds) d.turns.push_back({r.question, r.answer});
-    }
-    auto res = trip({propose_call(d)});
-    if (!res) return res.error();
-    trace.proposals = (*res)[0].boxes;
-    trace.proposal_vg = (*res)[0].scores;
-    if (int b = argmax(trace.proposal_vg); b >= 0) trace.box = trace.proposals[b];
+    if (auto s = run_silent(record, trace, trip); !s) return s.error();
     return trace;
   }
-
   if (!user) return make_error("this method asks questions and needs a user", where);
+
+  // Algorithm 1. Each round: VG's proposals join R, a strategy picks r^q and Q-gen asks, the user
+  // answers, VG rescores R given the longer dialogue and A-int scores the answer for every
+  // candidate, and the pragmatic posterior picks r_hat. The next round's proposals travel with
+  // this round's scoring.
   const double lambda = o.effective_lambda();
   std::mt19937_64 rng(stable_hash(record.id, o.seed));
+  Dialogue d{record.utterance, {}};
   std::vector<Box> R;
   std::vector<double> V;  // log P_V(r | D_<=t-1), refreshed after every answer
   std::vector<bool> asked_before;
@@ -156,106 +164,19 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
 
   for (int t = 1; t <= o.rounds; ++t) {
     RoundTrace rt;
-    for (std::size_t i = 0; i < proposal.boxes.size(); ++i) {
-      const Box& b = proposal.boxes[i];
-      int at = -1;
-      if (o.merge)
-        for (std::size_t j = 0; j < R.size() && at < 0; ++j)
-          if (iou(b, R[j]) >= o.merge_iou) at = static_cast<int>(j);
-      if (at < 0) {
-        at = static_cast<int>(R.size());
-        R.push_back(b);
-        V.push_back(proposal.scores[i]);
-        asked_before.push_back(false);
-      }
-      if (std::find(rt.proposed.begin(), rt.proposed.end(), at) == rt.proposed.end()) rt.proposed.push_back(at);
-    }
+    rt.proposed = add_proposals(proposal, o, R, V, asked_before);
     rt.candidates = R;
     if (R.empty()) {  // VG proposed nothing: there is nothing to ask about or choose
       trace.rounds.push_back(std::move(rt));
       break;
     }
-    std::vector<bool> fresh(R.size());
-    for (std::size_t i = 0; i < R.size(); ++i) fresh[i] = !asked_before[i];
-    const bool any_fresh = std::find(fresh.begin(), fresh.end(), true) != fresh.end();
-    const std::vector<bool>* allowed = any_fresh ? &fresh : nullptr;
-    int c = -1;
-    std::string question;
-    switch (o.strategy) {
-      case Strategy::kRandom:
-        c = static_cast<int>(rng() % R.size());
-        break;
-      case Strategy::kTop:
-        c = argmax(V, allowed);
-        break;
-      case Strategy::kInfogain: {
-        // A question for every candidate, then A-int on a yes and a no to each. A backend that
-        // resolves question refs gets both in one trip; otherwise the probes wait for the questions.
-        ModuleCall ask;
-        ask.kind = CallKind::kAsk;
-        ask.dialogue = d;
-        ask.boxes = R;
-        const bool chained = modules.resolves_question_refs();
-        std::vector<std::string> questions;
-        if (!chained) {
-          auto qs = trip({ask});
-          if (!qs) return qs.error();
-          questions = (*qs)[0].questions;
-        }
-        std::vector<ModuleCall> probes;
-        if (chained) probes.push_back(ask);
-        for (std::size_t k = 0; k < R.size(); ++k)
-          for (const std::string* a : {&o.probe_yes, &o.probe_no}) {
-            ModuleCall p;
-            p.kind = CallKind::kInterpret;
-            p.boxes = R;
-            if (chained) p.question_from = QuestionRef{0, static_cast<int>(k)};
-            else p.question = questions[k];
-            p.answer = *a;
-            probes.push_back(std::move(p));
-          }
-        auto ps = trip(probes);
-        if (!ps) return ps.error();
-        if (chained) {
-          questions = (*ps)[0].questions;
-          ps->erase(ps->begin());
-        }
-        const auto prior = softmax(V);
-        rt.expected_entropy.assign(R.size(), 0);
-        for (std::size_t k = 0; k < R.size(); ++k) {
-          const auto& ay = (*ps)[2 * k].scores;
-          const auto& an = (*ps)[2 * k + 1].scores;
-          double p_yes = 0;
-          std::vector<double> sy(R.size()), sn(R.size());
-          for (std::size_t r = 0; r < R.size(); ++r) {
-            const double m = std::max(ay[r], an[r]);
-            const double py = std::isfinite(m) ? std::exp(ay[r] - m) / (std::exp(ay[r] - m) + std::exp(an[r] - m)) : 0.5;
-            p_yes += prior[r] * py;
-            sy[r] = weighted(lambda, ay[r]) + weighted(1 - lambda, V[r]);
-            sn[r] = weighted(lambda, an[r]) + weighted(1 - lambda, V[r]);
-          }
-          rt.expected_entropy[k] = p_yes * entropy(softmax(sy)) + (1 - p_yes) * entropy(softmax(sn));
-        }
-        std::vector<double> neg(R.size());
-        for (std::size_t k = 0; k < R.size(); ++k) neg[k] = -rt.expected_entropy[k];
-        c = argmax(neg, allowed);
-        question = questions[c];
-        break;
-      }
-    }
-    if (o.strategy != Strategy::kInfogain) {
-      ModuleCall ask;
-      ask.kind = CallKind::kAsk;
-      ask.dialogue = d;
-      ask.boxes = {R[c]};
-      auto q = trip({ask});
-      if (!q) return q.error();
-      question = (*q)[0].questions[0];
-    }
+    auto choice = choose_question(o, lambda, d, R, V, asked_before, rng, modules.resolves_question_refs(), trip);
+    if (!choice) return choice.error();
+    const int c = choice->region;
     asked_before[c] = true;
-    auto answer = user->answer(record, t, R[c], question);
+    auto answer = user->answer(record, t, R[c], choice->question);
     if (!answer) return answer.error();
-    d.turns.push_back({question, *answer});
+    d.turns.push_back({choice->question, *answer});
 
     std::vector<ModuleCall> calls(2);
     calls[0].kind = CallKind::kScore;
@@ -263,7 +184,7 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
     calls[0].boxes = R;
     calls[1].kind = CallKind::kInterpret;
     calls[1].boxes = R;
-    calls[1].question = question;
+    calls[1].question = choice->question;
     calls[1].answer = *answer;
     if (t < o.rounds) calls.push_back(propose_call(d));  // next round's proposals, same trip
     auto res = trip(calls);
@@ -271,28 +192,29 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
     V = (*res)[0].scores;
     rt.vg = V;
     rt.aint = (*res)[1].scores;
-    std::vector<double> s(R.size());
-    for (std::size_t i = 0; i < R.size(); ++i) s[i] = weighted(lambda, rt.aint[i]) + weighted(1 - lambda, V[i]);
-    rt.posterior = softmax(s);
-    rt.best = argmax(s);
+    PragmaticPosterior post = pragmatic_posterior(lambda, rt.aint, rt.vg);
+    rt.posterior = std::move(post.posterior);
+    rt.best = post.best;
+    rt.expected_entropy = std::move(choice->expected_entropy);
     rt.asked = c;
-    rt.question = question;
+    rt.question = std::move(choice->question);
     rt.answer = *answer;
     trace.box = R[rt.best];
-    if (trace.target && !trace.first_hit_round && iou(*trace.box, *trace.target) > 0.5 &&
-        is_hit(*trace.box, *trace.target, 0.5))
-      trace.first_hit_round = t;
     const double top = rt.posterior[rt.best];
     trace.rounds.push_back(std::move(rt));
     if (o.stop_at && top >= *o.stop_at) break;
     if (t < o.rounds) proposal = std::move((*res)[2]);
   }
+  if (trace.target) {
+    std::vector<std::optional<Box>> predictions;
+    for (const RoundTrace& r : trace.rounds)
+      if (r.best >= 0) predictions.push_back(r.candidates[r.best]);
+    if (auto k = eval::ending_round(predictions, *trace.target)) trace.first_hit_round = *k;
+  }
   return trace;
 }
 
 namespace {
-
-void box_json(JsonWriter& w, const Box& b) { w.begin_array().value(b.x1).value(b.y1).value(b.x2).value(b.y2).end_array(); }
 
 void numbers_json(JsonWriter& w, const std::vector<double>& v) {
   w.begin_array();
@@ -305,7 +227,7 @@ void numbers_json(JsonWriter& w, const std::vector<double>& v) {
 
 void boxes_json(JsonWriter& w, const std::vector<Box>& v) {
   w.begin_array();
-  for (const Box& b : v) box_json(w, b);
+  for (const Box& b : v) w.value(b);
   w.end_array();
 }
 
@@ -314,12 +236,12 @@ void boxes_json(JsonWriter& w, const std::vector<Box>& v) {
 std::string format_trace(const Trace& t, const std::vector<std::pair<std::string, std::string>>& settings_extra) {
   JsonWriter w;
   w.begin_object().key("id").value(t.id).key("method").value(to_string(t.options.method)).key("box");
-  if (t.box) box_json(w, *t.box);
+  if (t.box) w.value(*t.box);
   else w.null();
   w.key("rounds").begin_array();
   for (const RoundTrace& r : t.rounds) {
     w.begin_object().key("box");
-    if (r.best >= 0) box_json(w, r.candidates[r.best]);
+    if (r.best >= 0) w.value(r.candidates[r.best]);
     else w.null();
     w.key("candidates");
     boxes_json(w, r.candidates);
@@ -340,7 +262,7 @@ std::string format_trace(const Trace& t, const std::vector<std::pair<std::string
     if (r.asked >= 0) w.value(r.asked);
     else w.null();
     w.key("asked_box");
-    if (r.asked >= 0) box_json(w, r.candidates[r.asked]);
+    if (r.asked >= 0) w.value(r.candidates[r.asked]);
     else w.null();
     w.key("question").value(r.question).key("answer").value(r.answer).end_object();
   }
@@ -362,7 +284,7 @@ std::string format_trace(const Trace& t, const std::vector<std::pair<std::string
   else w.null();
   for (const auto& [k, v] : settings_extra) w.key(k).value(v);
   w.end_object().key("target");
-  if (t.target) box_json(w, *t.target);
+  if (t.target) w.value(*t.target);
   else w.null();
   w.key("first_hit_round");
   if (t.first_hit_round) w.value(*t.first_hit_round);

@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "imdial/eval/score.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/imdial_io.h"
 
@@ -69,7 +70,7 @@ Result<RunSummary> run(const RunOptions& o) {
     summary.trips += trace->trips;
     if (trace->target) {
       ++summary.with_target;
-      if (trace->box && is_hit(*trace->box, *trace->target, 0.5)) ++summary.hits;
+      if (eval::accuracy_hit(trace->box, *trace->target, 0.5)) ++summary.hits;
     }
     last = std::move(*trace);
   }

@@ -6,6 +6,7 @@
 #include <optional>
 #include <thread>
 
+#include "imdial/eval/score.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
@@ -109,13 +110,8 @@ Result<std::vector<eval::SweepRow>> sweep(const SweepOptions& o) {
         lines += format_trace(*t, {{"modules", o.modules}, {"user", o.user}}) + "\n";
         if (!t->target) continue;
         ++n;
-        if (t->box && is_hit(*t->box, *t->target, o.tau)) ++hits;
-        if (!t->rounds.empty())
-          for (const Box& b : t->rounds.back().candidates)
-            if (is_hit(b, *t->target, o.tau)) {
-              ++bound;
-              break;
-            }
+        if (eval::accuracy_hit(t->box, *t->target, o.tau)) ++hits;
+        if (!t->rounds.empty() && eval::upper_bound_hit(t->rounds.back().candidates, *t->target, o.tau)) ++bound;
       }
       if (!err) {
         std::string name = "traces-T" + std::to_string(d.rounds) + "-lambda";

@@ -5,6 +5,8 @@
 #include <istream>
 #include <ostream>
 
+#include "imdial/eval/score.h"
+
 namespace imdial::runtime {
 
 std::uint64_t stable_hash(std::string_view text, std::uint64_t seed) {
@@ -33,7 +35,7 @@ class OracleUser : public User {
       return make_error("the oracle needs the target r*", "record " + record.id);
     const Region& target = record.regions[record.target];
     const std::uint64_t h = stable_hash(record.id + "#" + std::to_string(round), o_.seed);
-    if (is_hit(asked, target.box, o_.tau)) return std::string(kAffirm[h % kAffirm.size()]);
+    if (eval::is_hit(asked, target.box, o_.tau)) return std::string(kAffirm[h % kAffirm.size()]);
     if (o_.hint && !target.category.empty()) {
       std::string s(kDenyHint[h % kDenyHint.size()]);
       s.replace(s.find("{category}"), 10, target.category);
@@ -53,7 +55,7 @@ class DatasetUser : public User {
     if (round >= 1 && round <= static_cast<int>(record.rounds.size())) {
       const Round& r = record.rounds[round - 1];
       if (r.ask >= 0 && r.ask < static_cast<int>(record.regions.size()) &&
-          is_hit(asked, record.regions[r.ask].box, o_.tau))
+          eval::is_hit(asked, record.regions[r.ask].box, o_.tau))
         return r.answer;
     }
     return oracle_.answer(record, round, asked, q);

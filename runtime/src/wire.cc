@@ -6,11 +6,9 @@ namespace imdial::runtime::wire {
 
 using simdjson::dom::element;
 
-void write_box(JsonWriter& w, const Box& b) { w.begin_array().value(b.x1).value(b.y1).value(b.x2).value(b.y2).end_array(); }
-
 static void write_boxes(JsonWriter& w, const std::vector<Box>& boxes) {
   w.begin_array();
-  for (const Box& b : boxes) write_box(w, b);
+  for (const Box& b : boxes) w.value(b);
   w.end_array();
 }
 
@@ -42,9 +40,7 @@ void write_scene_members(JsonWriter& w, const Scene& s) {
   w.key("record").value(s.id).key("image").value(s.image).key("width").value(s.size.width).key("height").value(s.size.height);
   w.key("regions").begin_array();
   for (const SceneRegion& r : s.regions) {
-    w.begin_object().key("box");
-    write_box(w, r.box);
-    w.key("category").value(r.category).end_object();
+    w.begin_object().key("box").value(r.box).key("category").value(r.category).end_object();
   }
   w.end_array();
 }
@@ -73,22 +69,12 @@ void write_results(JsonWriter& w, const std::vector<ModuleResult>& results, cons
   w.end_array();
 }
 
-static Box read_box(FieldReader& r, element e, const std::string& path) {
-  auto v = r.array(e, path).numbers();
-  if (r.failed()) return {};
-  if (v.size() != 4) {
-    r.fail(path, "a box needs 4 numbers [x1, y1, x2, y2], got " + std::to_string(v.size()));
-    return {};
-  }
-  return {v[0], v[1], v[2], v[3]};
-}
-
 static std::vector<Box> read_boxes(FieldReader& r, JsonObject& o, std::string_view key) {
   std::vector<Box> out;
   JsonArray a = o.array(key);
   if (!a.valid()) return out;
   std::size_t i = 0;
-  for (element e : a.raw()) out.push_back(read_box(r, e, index_path(a.path(), i++)));
+  for (element e : a.raw()) out.push_back(r.box(e, index_path(a.path(), i++)));
   return out;
 }
 
@@ -162,8 +148,7 @@ Scene read_scene(FieldReader& r, JsonObject& o) {
       for (element e : a.raw()) {
         JsonObject ro = r.object(e, index_path(a.path(), i++));
         SceneRegion region;
-        if (auto b = ro.get("box")) region.box = read_box(r, *b, ro.path_of("box"));
-        else ro.required("box");
+        region.box = ro.box("box");
         region.category = ro.opt_string("category").value_or("");
         ro.no_other_keys();
         s.regions.push_back(std::move(region));

@@ -10,7 +10,6 @@
 
 namespace imdial::runtime::wire {
 
-void write_box(JsonWriter& w, const Box& box);
 void write_dialogue(JsonWriter& w, const Dialogue& d);
 void write_calls(JsonWriter& w, const std::vector<ModuleCall>& calls);
 // Members "record", "image", "width", "height", "regions" of the open object.

@@ -59,7 +59,7 @@ TEST(ExportCli, UsageAndInputErrorsExitTwoWithOneLine) {
   EXPECT_NE(bad_module.err.find("unknown module 'vgg'"), std::string::npos) << bad_module.err;
   auto missing = run_imdial({"export", "all", (tmp / "none.jsonl").string(), "-o", (tmp / "out").string()});
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.err.find("none.jsonl: cannot open file"), std::string::npos) << missing.err;
+  EXPECT_NE(missing.err.find("none.jsonl: no such file"), std::string::npos) << missing.err;
   auto prompts = run_imdial({"export", "all", (tmp / "none.jsonl").string(), "-o", (tmp / "out").string(),
                              "--prompts", (tmp / "p.json").string()});
   EXPECT_EQ(prompts.exit_code, 2);

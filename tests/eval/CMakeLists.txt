@@ -1,5 +1,6 @@
 imdial_test(test_eval
   metrics_test.cc
+  score_test.cc
   stats_test.cc
   predictions_test.cc
   report_test.cc

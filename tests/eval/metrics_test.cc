@@ -146,7 +146,7 @@ TEST(UpperBoundAndEfficiency, PaperAndReferenceRulesDifferOnlyAtExactlyHalf) {
   EvalOptions o;
   Report paper = eval_ok(recs, preds, o);
   EXPECT_DOUBLE_EQ(paper.find("m")->efficiency->mean, 2.0);  // IoU > 0.5 needed: round 2
-  o.efficiency = EfficiencyRule::kReference;
+  o.efficiency = HitRule::kReference;
   Report reference = eval_ok(recs, preds, o);
   EXPECT_DOUBLE_EQ(reference.find("m")->efficiency->mean, 1.0);  // IoU >= 0.5 suffices
 }

@@ -3,6 +3,7 @@ imdial_test(test_formats
   quantize_test.cc
   json_test.cc
   imdial_io_test.cc
+  imdial_reader_test.cc
   atomic_file_test.cc
   hash_test.cc
   lines_test.cc

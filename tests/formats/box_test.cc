@@ -24,25 +24,6 @@ TEST(Iou, NoPlusOnePixel) {
 TEST(Iou, DisjointAndTouchingBoxesHaveZeroIntersection) {
   EXPECT_EQ(iou({0, 0, 10, 10}, {20, 20, 30, 30}), 0.0);
   EXPECT_EQ(iou({0, 0, 10, 10}, {10, 0, 20, 10}), 0.0);  // touching edges
-  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {10, 0, 20, 10}, 0.0));
-}
-
-TEST(IsHit, NeedsPositiveOverlapEvenAtThresholdZero) {
-  // Overlap in x but none in y: IoU 0 >= 0, yet not a hit.
-  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {5, 10, 15, 20}, 0.0));
-  EXPECT_TRUE(is_hit({0, 0, 10, 10}, {5, 5, 15, 15}, 0.0));
-}
-
-TEST(IsHit, ZeroAreaBoxesNeverHit) {
-  EXPECT_FALSE(is_hit({5, 5, 5, 5}, {5, 5, 5, 5}, 0.0));
-  EXPECT_FALSE(is_hit({5, 0, 5, 10}, {0, 0, 10, 10}, 0.0));
-}
-
-TEST(IsHit, ThresholdIsInclusiveButEpsilonCounts) {
-  // inter 50, union 100: IoU = 50 / (100 + 1e-6), a hair below 0.5 -> a miss at 0.5, as in the reference.
-  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {0, 0, 10, 5}, 0.5));
-  const double v = iou({0, 0, 10, 10}, {0, 0, 10, 5});
-  EXPECT_TRUE(is_hit({0, 0, 10, 10}, {0, 0, 10, 5}, v));  // IoU exactly at tau is a hit
 }
 
 TEST(Box, ClipAndRescale) {

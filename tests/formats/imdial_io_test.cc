@@ -127,7 +127,7 @@ TEST(ImdialIo, StreamingReaderAndFileRoundTrip) {
   EXPECT_EQ(back.records, recs);
   ASSERT_TRUE(write_imdial_file(dir / "again.imdial.jsonl", back.records).ok());
   EXPECT_EQ(testing::slurp(dir / "again.imdial.jsonl"), bytes);
-  EXPECT_EQ(read_imdial_file(dir / "missing.jsonl").errors.at(0).message, "cannot open file");
+  EXPECT_EQ(read_imdial_file(dir / "missing.jsonl").errors.at(0).message, "no such file");
 }
 
 TEST(ImdialIo, MapFileWritesNothingWhenAnyRecordFails) {

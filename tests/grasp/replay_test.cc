@@ -105,7 +105,7 @@ TEST(Replay, EpisodesWithDatasetReportBadLines) {
   EXPECT_EQ(s->episodes, 3u);
   EXPECT_EQ(s->graspable, 2u);
   ASSERT_EQ(s->errors.size(), 3u);
-  EXPECT_EQ(s->errors[0].str(), (d / "traces.jsonl").string() + ":5: box: expected [x1, y1, x2, y2], found 2 numbers");
+  EXPECT_EQ(s->errors[0].str(), (d / "traces.jsonl").string() + ":5: box: expected 4 numbers [x1, y1, x2, y2], got 2");
   EXPECT_EQ(s->errors[1].line, 6);
   EXPECT_EQ(s->errors[2].str(), (d / "traces.jsonl").string() + ":4: id: 'nope' is not a record of " + (d / "data.imdial.jsonl").string());
   auto text = *read_file(o.output);

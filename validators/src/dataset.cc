@@ -1,7 +1,6 @@
 #include "imdial/validators/dataset.h"
 
-#include <fstream>
-
+#include "imdial/formats/imdial_reader.h"
 #include "imdial/validators/lexicon.h"
 
 namespace imdial::validators {
@@ -21,19 +20,15 @@ void Dataset::add(const std::filesystem::path& file, LoadedDataset loaded) {
 Result<Dataset> load_dataset(const std::vector<std::filesystem::path>& files, const ReadOptions& options) {
   Dataset d;
   for (const auto& path : files) {
-    auto fail = [&](std::string message) {
-      Error e = make_error(std::move(message));
-      e.file = path.string();
-      return e;
-    };
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) return fail("no such file");
-    if (std::filesystem::is_directory(path, ec)) return fail("is a folder, not an IM-Dial file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return fail("cannot open file");
-    LoadedDataset loaded = read_imdial(in, path.string(), options);
-    if (in.bad()) return fail("read error");
-    d.add(path, std::move(loaded));
+    const auto index = static_cast<std::uint32_t>(d.files.size());
+    d.files.push_back(path);
+    ImdialReader reader(options);
+    const Status read = reader.read(path, [&](Record&& r, std::int64_t line) {
+      d.records.push_back(std::move(r));
+      d.where.push_back({index, line});
+    });
+    if (!read) return read.error();
+    for (Error& e : reader.take_errors()) d.read_errors.push_back(std::move(e));
   }
   return d;
 }

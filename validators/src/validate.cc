@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/img_hash.hpp>
 
+#include "imdial/eval/score.h"
 #include "imdial/formats/box.h"
 #include "imdial/formats/image.h"
 #include "imdial/formats/image_codecs.h"
@@ -190,7 +191,7 @@ void Checker::check_record(std::size_t i) {
     bool hit = false;
     auto scan = [&](const std::vector<int>& set) {
       for (int k : set)
-        if (in_range(k) && is_hit(r.regions[k].box, truth, o_.reachable_iou)) hit = true;
+        if (in_range(k) && eval::is_hit(r.regions[k].box, truth, o_.reachable_iou)) hit = true;
     };
     scan(r.candidates);
     for (const Round& rd : r.rounds) scan(rd.candidates);

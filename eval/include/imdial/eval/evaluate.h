@@ -12,17 +12,12 @@
 #include <vector>
 
 #include "imdial/eval/predictions.h"
+#include "imdial/eval/score.h"
 #include "imdial/eval/stats.h"
 #include "imdial/formats/error.h"
 #include "imdial/formats/record.h"
 
 namespace imdial::eval {
-
-// When does a dialogue end for communicative efficiency?
-enum class EfficiencyRule {
-  kPaper,      // the paper: the first k whose prediction has IoU > 0.5
-  kReference,  // the reference code: is_hit(prediction, target, 0.5), i.e. IoU >= 0.5 with overlap
-};
 
 enum class ReportFormat { kText, kMarkdown, kCsv, kJson, kLatex };
 Result<ReportFormat> parse_report_format(std::string_view text);
@@ -41,7 +36,9 @@ struct EvalOptions {
   int bootstrap = 0;             // resamples for percentile intervals; 0 = off
   std::uint64_t seed = 7;
   std::vector<std::string> compare;  // {A, B}; empty = the two methods when there are exactly two
-  EfficiencyRule efficiency = EfficiencyRule::kPaper;
+  // When a dialogue ends for communicative efficiency: the first prediction that hits r* at
+  // IoU 0.5 under this rule (kPaper: IoU > 0.5, the paper's text; kReference: the reference code).
+  HitRule efficiency = kDefaultEfficiencyRule;
   bool lenient = false;          // malformed lines count as missing instead of failing the run
   std::filesystem::path viz_dir; // --viz DIR; empty = none
   double viz_tau = 0.5;          // the threshold that decides "failure" in the viz index
@@ -107,7 +104,7 @@ struct Report {
   std::vector<double> thresholds;
   int bootstrap = 0;
   std::uint64_t seed = 7;
-  EfficiencyRule efficiency = EfficiencyRule::kPaper;
+  HitRule efficiency = kDefaultEfficiencyRule;
   std::vector<GroupRow> rows;  // per method: "all" first, then each breakdown
   std::vector<Comparison> comparisons;
   std::vector<MissingPrediction> missing;

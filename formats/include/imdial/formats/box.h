@@ -6,6 +6,9 @@
 
 #include <array>
 #include <string>
+#include <string_view>
+
+#include "imdial/formats/error.h"
 
 namespace imdial {
 
@@ -39,9 +42,6 @@ Overlap overlap(const Box& a, const Box& b);
 // inter / (area(a) + area(b) - inter + 1e-6), inter = max(w, 0) * max(h, 0).
 double iou(const Box& a, const Box& b);
 
-// The reference hit test at threshold tau: iou >= tau and a positive overlap in x and in y.
-bool is_hit(const Box& prediction, const Box& truth, double tau);
-
 // The box clipped to [0, size.width] x [0, size.height].
 Box clip(const Box& box, Size size);
 
@@ -54,5 +54,8 @@ Box enclose_rotated(double x, double y, double w, double h, double degrees);
 
 // "x1,y1,x2,y2" (shortest round-trip numbers).
 std::string to_string(const Box& box);
+// The inverse of to_string, for boxes given on a command line: four finite numbers separated by
+// commas, nothing else. Like the JSON reader (json_read.h), it does not check the corner order.
+Result<Box> box_from_text(std::string_view text);
 
 }  // namespace imdial

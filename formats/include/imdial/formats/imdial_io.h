@@ -1,7 +1,8 @@
 // Reading and writing IM-Dial v1 files (JSON Lines, one Record per line; formats/IMDIAL.md).
 // Reading never stops at the first bad record: every bad line is reported as
-// FILE:LINE: field path: message, and the good records are still returned. Writing is canonical,
-// so write(read(write(x))) == write(x) byte for byte, and file writes are atomic.
+// FILE:LINE: field path: message, and the good records are still returned. All reading goes
+// through one reader (imdial_reader.h); the functions here are its convenience forms. Writing is
+// canonical, so write(read(write(x))) == write(x) byte for byte, and file writes are atomic.
 #pragma once
 
 #include <filesystem>
@@ -10,14 +11,15 @@
 #include <iosfwd>
 #include <string>
 #include <string_view>
-#include <unordered_set>
 #include <vector>
 
 #include "imdial/formats/error.h"
-#include "imdial/formats/lines.h"
 #include "imdial/formats/record.h"
 
 namespace imdial {
+
+class JsonObject;
+class JsonWriter;
 
 struct ReadOptions {
   // Region indices (candidates, ask, target) must be in range; records whose references are
@@ -51,26 +53,10 @@ std::string format_imdial_record(const Record& record);
 // The same, appended to `out` (no newline), for writers that batch many records in one buffer.
 void append_imdial_record(std::string& out, const Record& record);
 
+// Every record in memory, with the errors of the bad lines and, last, the one that stopped the
+// reading (the file cannot be opened, a read error).
 LoadedDataset read_imdial(std::istream& in, std::string_view name, const ReadOptions& options = {});
 LoadedDataset read_imdial_file(const std::filesystem::path& path, const ReadOptions& options = {});
-
-// Streaming reader: one record at a time, memory independent of the file size.
-class ImdialReader {
- public:
-  ImdialReader(std::istream& in, std::string name, ReadOptions options = {});
-  // Next good record; bad lines are added to errors() and skipped. False at the end.
-  bool next(Record& record);
-  const std::vector<Error>& errors() const { return errors_; }
-  std::int64_t line() const { return line_; }
-
- private:
-  LineReader lines_;
-  std::string name_;
-  ReadOptions options_;
-  std::int64_t line_ = 0;
-  std::vector<Error> errors_;
-  std::unordered_set<std::string> ids_;  // ids seen so far, when check_unique_ids
-};
 
 void write_imdial(std::ostream& out, const std::vector<Record>& records);
 Status write_imdial_file(const std::filesystem::path& path, const std::vector<Record>& records);
@@ -81,6 +67,12 @@ Status write_imdial_file(const std::filesystem::path& path, const std::vector<Re
 std::vector<Error> map_imdial_file(const std::filesystem::path& input, const std::filesystem::path& output,
                                    const std::function<Status(Record&)>& fn, std::size_t* count = nullptr,
                                    const std::function<void(std::size_t done)>& progress = {});
+
+// Camera intrinsics as the JSON object {"fx", "fy", "cx", "cy"} (IM-Dial's cloud.intrinsics, also
+// the Label Studio mapping's): the one reader (checks with check_intrinsics, failing at the
+// object's path) and writer.
+Intrinsics read_intrinsics(JsonObject& object);
+void write_intrinsics(JsonWriter& w, const Intrinsics& intrinsics);
 
 // The path of a file a record refers to (image, cloud): relative paths are relative to the
 // folder holding the dataset file.

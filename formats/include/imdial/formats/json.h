@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "imdial/formats/box.h"
+
 namespace imdial {
 
 // Appends the JSON string literal for `text` (with quotes) to `out`.
@@ -36,6 +38,9 @@ class JsonWriter {
   JsonWriter& value(int number) { return value(static_cast<std::int64_t>(number)); }
   JsonWriter& value(std::int64_t number);
   JsonWriter& value(bool flag);
+  // A box as [x1, y1, x2, y2], the one Box writer (json_read.h's box_from_json reads it back). The
+  // corners must be finite.
+  JsonWriter& value(const Box& box);
   JsonWriter& null();
   // A value that is already valid JSON text.
   JsonWriter& raw(std::string_view json);

@@ -19,6 +19,7 @@
 
 #include <simdjson.h>
 
+#include "imdial/formats/box.h"
 #include "imdial/formats/error.h"
 
 namespace imdial {
@@ -38,10 +39,21 @@ class FieldReader {
   double number(simdjson::dom::element e, const std::string& path);
   std::int64_t integer(simdjson::dom::element e, const std::string& path);
   bool boolean(simdjson::dom::element e, const std::string& path);
+  // The one Box reader (see box_from_json): fails naming `path` and what is wrong.
+  Box box(simdjson::dom::element e, const std::string& path);
+  // The same, with null read as "no box".
+  std::optional<Box> nullable_box(simdjson::dom::element e, const std::string& path);
 
  private:
   std::optional<Error> error_;
 };
+
+// A box in JSON is [x1, y1, x2, y2]: exactly four finite numbers (formats/IMDIAL.md, "Boxes").
+// Every reader of boxes goes through box_from_json / FieldReader::box, and every writer through
+// JsonWriter::value(const Box&). The corner order is not checked here: an inverted box is data,
+// which validators report (box-order) and eval scores as a miss.
+// box_from_json is the common case without a message; on false, FieldReader::box names the problem.
+bool box_from_json(simdjson::dom::element e, Box& out);
 
 // Describes a JSON value's type for messages ("a string", "an object", ...).
 std::string_view json_type_name(simdjson::dom::element e);
@@ -65,11 +77,14 @@ class JsonObject {
   std::int64_t integer(std::string_view key);
   std::optional<std::int64_t> opt_integer(std::string_view key);
   int index(std::string_view key);  // a non-negative int
+  Box box(std::string_view key);    // required; see box_from_json
   JsonObject object(std::string_view key);
   JsonArray array(std::string_view key);
 
   // Fails on the first key that was never asked for (strict schemas).
   void no_other_keys();
+  // Fails at this object's own path (a rule about the object as a whole).
+  void fail(std::string message) { r_->fail(path_, std::move(message)); }
   const std::string& path() const { return path_; }
   std::string path_of(std::string_view key) const { return join_path(path_, key); }
   simdjson::dom::object raw() const { return o_; }

@@ -10,6 +10,7 @@
 #include <istream>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -35,7 +36,8 @@ struct LineBlock {
 bool read_line_block(LineReader& reader, LineBlock& block, std::size_t target_bytes = 4u << 20);
 
 // work(const LineBlock&) -> Out runs on `threads` worker threads (inline when threads <= 1);
-// consume(Out&&) runs on the calling thread in block order. Returns false on a read error;
+// consume(Out&&) runs on the calling thread in block order; when it returns a bool, false stops
+// the reading (later blocks are neither read nor consumed). Returns false on a read error;
 // `lines_read`, when given, gets the number of the last line read.
 template <class Work, class Consume>
 bool for_each_line_block(std::istream& in, std::size_t max_line, unsigned threads, Work work, Consume consume,
@@ -45,10 +47,15 @@ bool for_each_line_block(std::istream& in, std::size_t max_line, unsigned thread
   OrderedPool<LineBlock, Out> pool(
       threads, [&](LineBlock& block, unsigned) { return work(block); },
       [&](Out&& out) {
-        consume(std::move(out));
-        return true;
+        if constexpr (std::is_same_v<decltype(consume(std::move(out))), bool>) {
+          return consume(std::move(out));
+        } else {
+          consume(std::move(out));
+          return true;
+        }
       });
-  for (LineBlock block = pool.recycle(); read_line_block(reader, block, block_bytes); block = pool.recycle())
+  for (LineBlock block = pool.recycle(); !pool.stopped() && read_line_block(reader, block, block_bytes);
+       block = pool.recycle())
     pool.submit(std::move(block));
   pool.finish();
   if (lines_read) *lines_read = reader.line_number();

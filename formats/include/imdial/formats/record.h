@@ -36,6 +36,9 @@ struct Intrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;
   friend bool operator==(const Intrinsics&, const Intrinsics&) = default;
 };
+// Finite values and fx, fy > 0: what every reader of intrinsics (IM-Dial, the Label Studio mapping,
+// `replay --intrinsics`) requires. The field is left for the caller to set.
+Status check_intrinsics(const Intrinsics& intrinsics);
 
 enum class CloudFormat { kPcd, kDepth16Png };
 Result<CloudFormat> parse_cloud_format(std::string_view text);

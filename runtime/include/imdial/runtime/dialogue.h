@@ -1,12 +1,13 @@
-// Algorithm 1 of the PROGrasp paper for one dialogue (pragmatic inference), and the paper's
-// ablations as methods. Definitions (runtime/README.md):
+// Algorithm 1 of the PROGrasp paper for one dialogue, and the paper's ablations as methods.
+// Definitions (runtime/README.md):
 //   each round t = 1..T: VG proposes from D_<=t-1 and the boxes join the candidates R (merged with
 //   an existing candidate when IoU >= merge_iou; plain append with merge off, as the reference);
-//   a strategy picks r^q in R; Q-gen asks; the user answers; D grows by (q, a); every candidate
-//   gets s(r) = lambda * log P_A(a | r, q) + (1 - lambda) * log P_V(r | D_<=t); the posterior is
-//   softmax(s) over R and r_hat = argmax s (first on ties).
+//   a strategy picks r^q in R (src/question_strategy.h); Q-gen asks; the user answers; D grows by
+//   (q, a); the pragmatic posterior (pragmatic.h) scores every candidate with
+//   s(r) = lambda * log P_A(a | r, q) + (1 - lambda) * log P_V(r | D_<=t) and r_hat = argmax s.
 // Module round trips: propose+scores are batched with the previous round's scoring, so a dialogue
-// makes 2T + 1 trips with random/top and 3T + 1 with infogain.
+// makes 2T + 1 trips with random and top, and with infogain on a backend that resolves question
+// refs (its questions and yes/no probes share a trip); 3T + 1 with infogain otherwise.
 #pragma once
 
 #include <cstdint>
