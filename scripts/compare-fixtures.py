@@ -11,6 +11,7 @@ Python's standard library only.
 import hashlib
 import json
 import os
+import shutil
 import struct
 import sys
 import zlib
@@ -106,6 +107,161 @@ def labelstudio_cli(out):
     put(os.path.join(out, "labelstudio", "bad.json"), '[{"id": 1, "data": {"image": "a.png"} "annotations": []}]')
 
 
+# tests/converters/labelstudio_test.cc's helpers: a single-task export around `results`, a box.
+GEOM = '"x":10,"y":10,"width":20,"height":20'
+UTT = '{"id":"u","type":"textarea","from_name":"utterance","to_name":"scene","value":{"text":["hi"]}}'
+SIZE = '"original_width":640,"original_height":480,"image_rotation":0'
+
+
+def task_with(results, extra=""):
+    return ('[{"id": 40, "data": {"image": "kitchen_0001.png"' + extra + '}, "annotations": [{"id": 9, "result": [' +
+            results + "]}]}]")
+
+
+def rect(rid, label, geometry, extra=SIZE):
+    return ('{"id":"' + rid + '","type":"rectanglelabels","from_name":"box","to_name":"scene",' + extra +
+            ',"value":{' + geometry + ',"rotation":0,"rectanglelabels":["' + label + '"]}}')
+
+
+def labelstudio_bad_cases():
+    """labelstudio_test.cc bad_cases(): name -> export text (LabelStudioBadInput.*)."""
+    target = rect("t", "R0_target", GEOM)
+    one = task_with(target + "," + UTT)
+    return {
+        "MissingComma": '[{"id": 1, "data": {"image": "a.png"} "annotations": []}]',
+        "Unclosed": '[{"id": 1, "data": {"image": "a.png"}, "annotations": []}',
+        "GarbageBetweenTasks": '[{"id": 1, "annotations": [], "data": {}} x]',
+        "ScalarRoot": "42",
+        "Empty": "  ",
+        "PercentTimes100": task_with(rect("t", "R0_target", '"x":1000,"y":10,"width":20,"height":20') + "," + UTT),
+        "WidthPastTheEdge": task_with(rect("t", "R0_target", '"x":90,"y":10,"width":20,"height":20') + "," + UTT),
+        "ImageRotation": task_with(rect("t", "R0_target", GEOM, '"original_width":640,"original_height":480,'
+                                                                '"image_rotation":90') + "," + UTT),
+        "UnknownLabel": task_with(rect("t", "R2", GEOM) + "," + UTT),
+        "UnknownControl": task_with(target + ',{"id":"n","type":"textarea","from_name":"notes","to_name":"scene",'
+                                             '"value":{"text":["x"]}}'),
+        "PolygonOnTheBoxControl": task_with('{"id":"p","type":"polygonlabels","from_name":"box","to_name":"scene",'
+                                            '"value":{"points":[]}}'),
+        "WrongImageTag": task_with('{"id":"t","type":"rectanglelabels","from_name":"box","to_name":"img",'
+                                   '"value":{"x":1,"y":1,"width":1,"height":1}}'),
+        "MissingX": task_with(rect("t", "R0_target", '"y":10,"width":20,"height":20')),
+        "StringCoordinate": task_with(rect("t", "R0_target", '"x":"10","y":10,"width":20,"height":20')),
+        "ImageNotFound": '[{"id": 41, "data": {"image": "/data/upload/3/0a1b2c3d-missing.png"}, "annotations": '
+                         '[{"id": 1, "result": [' + target + "," + UTT + "]}]}]",
+        "SizeMismatch": task_with(rect("t", "R0_target", GEOM, '"original_width":800,"original_height":600') + "," +
+                                  UTT),
+        "TwoTargets": task_with(target + "," + rect("t2", "R0_target", GEOM) + "," + UTT),
+        "IouTie": task_with(target + "," + rect("t2", "R0", GEOM) + "," + rect("q", "Q1", GEOM) + "," + UTT),
+        "RelationToNothing": task_with(target + ',{"type":"relation","from_id":"t","to_id":"ghost",'
+                                                '"direction":"right"},' + UTT),
+        "BadSplit": task_with(target + "," + UTT, ', "imdial_split": "holdout"'),
+        "NoTaskId": '[{"data": {"image": "a.png"}, "annotations": []}]',
+        "CategoryWithoutBox": task_with(target + "," + UTT + ',{"id":"zz","type":"textarea","from_name":"category",'
+                                                             '"to_name":"scene","value":{"text":["cup"]}}'),
+        "DuplicateIds": "[" + one[1:-1] + "," + one[1:],
+    }
+
+
+TWO_ANNOTATIONS = """[{"id": 30, "data": {"image": "kitchen_0001.png"}, "annotations": [
+ {"id": 1, "completed_by": 1, "ground_truth": false, "updated_at": "2023-01-01T10:00:00.000000Z", "result": [
+  {"id":"t","type":"rectanglelabels","from_name":"box","to_name":"scene","original_width":640,"original_height":480,
+   "value":{"x":10,"y":10,"width":10,"height":10,"rotation":0,"rectanglelabels":["R0_target"]}},
+  {"id":"u","type":"textarea","from_name":"utterance","to_name":"scene","value":{"text":["first"]}}]},
+ {"id": 2, "completed_by": 2, "ground_truth": true, "updated_at": "UPDATED", "result": [
+  {"id":"t","type":"rectanglelabels","from_name":"box","to_name":"scene","original_width":640,"original_height":480,
+   "value":{"x":20,"y":20,"width":10,"height":10,"rotation":0,"rectanglelabels":["R0_target"]}},
+  {"id":"u","type":"textarea","from_name":"utterance","to_name":"scene","value":{"text":["second"]}}]}]}]"""
+
+PREDICTIONS_ONLY = """[{"id": 31, "data": {"image": "kitchen_0001.png"}, "annotations": [], "predictions": [
+   {"id": 4, "model_version": "m", "result": [
+    {"id":"t","type":"rectanglelabels","from_name":"box","to_name":"scene","original_width":640,"original_height":480,
+     "value":{"x":10,"y":10,"width":10,"height":10,"rotation":0,"rectanglelabels":["R0_target"]}},
+    {"id":"u","type":"textarea","from_name":"utterance","to_name":"scene","value":{"text":["predicted"]}}]}]}]"""
+
+
+def labelstudio_ingest(out, repo):
+    """labelstudio_test.cc's LabelStudioIngest / LabelStudioMapping tests, as exports for the CLI."""
+    d = os.path.join(out, "labelstudio")
+    for name, text in labelstudio_bad_cases().items():
+        put(f"{d}/bad/{name}.json", text)
+    # BadMappingsGiveOneLineErrors (and the depth camera mapping that reads).
+    head = '{"imdial_labelstudio_mapping":1,"boxes":{"labels":{"A":'
+    texts = '"texts":{"u":"utterance"}'
+    put(f"{d}/mapping/bad-role.json", head + '["chosen"]}},' + texts + "}")
+    put(f"{d}/mapping/no-target.json", head + '"candidate:0"}},' + texts + "}")
+    put(f"{d}/mapping/depth.json", head + '"target"}},' + texts + ',"cloud":{"data_key":"depth","format":"depth16-png"}}')
+    put(f"{d}/mapping/camera.json", head + '"target"}},' + texts + ',"cloud":{"data_key":"depth","format":"depth16-png",'
+        '"depth_scale":0.001,"intrinsics":{"fx":615,"fy":615,"cx":320,"cy":240}}}')
+    put(f"{d}/mapping/version.json", '{"imdial_labelstudio_mapping":2}')
+    # SeveralAnnotationsNeedAnExplicitChoice, PredictionsOnlyWithTheFlag.
+    for name, updated in (("newer", "2023-01-02T10:00:00.000000Z"), ("older", "2022-12-31T10:00:00.000000Z"),
+                          ("tie", "2023-01-01T10:00:00.000000Z")):
+        put(f"{d}/two-annotations-{name}.json", TWO_ANNOTATIONS.replace("UPDATED", updated))
+    put(f"{d}/predictions-only.json", PREDICTIONS_ONLY)
+    # ByteOffsetPointsIntoTheRightTask.
+    good = '{"id": 1, "data": {"image": "a.png"}, "annotations": []}'
+    put(f"{d}/byte-offset.json", "[\n" + good + ',\n{"id": 2, "data": {"image": "a.png"}, "annotations": [tru]}\n]')
+    # IgnoreUnknownSkipsAndLists.
+    put(f"{d}/unknown.json", task_with(rect("t", "R0_target", GEOM) + "," + rect("x", "R2", GEOM) + "," + UTT +
+                                       ',{"id":"n","type":"textarea","from_name":"notes","to_name":"scene",'
+                                       '"value":{"text":["x"]}}'))
+    # RoundingIsOptIn.
+    put(f"{d}/rounding.json", task_with(rect("t", "R0_target", '"x":27.08333333333334,"y":10.1,"width":10,"height":10')
+                                        + "," + UTT))
+    # ExifOrientationIsCheckedAgainstTheExport: a 640x480 JPEG (tests/data/export/images/desk.jpg) with an
+    # EXIF orientation 6 segment after its SOI, as the test inserts one into its own JPEG.
+    exif = bytes([0xFF, 0xE1, 0x00, 0x22]) + b"Exif\0\0II" + bytes([0x2A, 0, 8, 0, 0, 0, 1, 0, 0x12, 0x01, 3, 0, 1, 0,
+                                                                     0, 0, 6, 0, 0, 0, 0, 0, 0, 0])
+    jpg = open(os.path.join(repo, "tests/data/export/images/desk.jpg"), "rb").read()
+    put(f"{d}/exif/turned.jpg", jpg[:2] + exif + jpg[2:])
+    for name, size in (("landscape", '"original_width":640,"original_height":480'),
+                       ("portrait", '"original_width":480,"original_height":640')):
+        put(f"{d}/exif/{name}.json", task_with(rect("t", "R0_target", GEOM, size) + "," + UTT).replace(
+            "kitchen_0001.png", "turned.jpg"))
+    # StreamsAcrossChunksWithTrickyStrings: 1500 tasks, more than one 4 MiB chunk.
+    note = "n" * 3000
+    tasks = []
+    for i in range(1500):
+        tasks.append('{"id": ' + str(i) + ', "data": {"image": "kitchen_0001.png", "note": "a \\"}] { [ \\\\ ' + note +
+                     '"}, "annotations": [{"id": 1, "result": [' + rect("t", "R0_target", GEOM) + "," +
+                     '{"id":"u","type":"textarea","from_name":"utterance","to_name":"scene","value":{"text":'
+                     '["say \\"]}\\" \\\\"]}}' + "]}]}")
+    put(f"{d}/chunks.json", "[" + ",\n".join(tasks) + "]")
+    # ThreadCountChangesNothing: 4000 tasks, with and without errors.
+    for errors in (False, True):
+        tasks = []
+        for i in range(4000):
+            tid = i - 1 if errors and i % 997 == 500 else i
+            geom = '"x":30,"y":10,"width":-20,"height":20' if i % 13 == 0 else GEOM
+            results = rect("t", "R0_target", geom) + "," + UTT
+            ann = '{"id": 1, "result": [' + results + "]}"
+            if i % 211 == 0:
+                ann = '{"id": 2, "was_cancelled": true, "result": [' + results + "]}"
+            if errors and i % 1499 == 700:
+                ann = '{"id": 1, "result": [' + rect("t", "no_such_label", GEOM) + "]}"
+            tasks.append('{"id": ' + str(tid) + ', "data": {"image": "kitchen_0001.png", "note": "' + note +
+                         '"}, "annotations": [' + ann + "]}")
+        put(f"{d}/threads-{'errors' if errors else 'clean'}.json", "[" + ",\n".join(tasks) + "]")
+    # ImageChecksAtCommitKeepFileOrder: 3000 tasks over kitchen_0001.png and a broken PNG.
+    os.makedirs(f"{d}/commit-images", exist_ok=True)
+    shutil.copyfile(os.path.join(repo, "data/examples/images/kitchen_0001.png"), f"{d}/commit-images/kitchen_0001.png")
+    put(f"{d}/commit-images/broken.png", b"\x89PNG not really")
+    tasks = []
+    for i in range(3000):
+        image, results = "kitchen_0001.png", rect("t", "R0_target", GEOM) + "," + UTT
+        if i == 100:
+            results = rect("t", "R0_target", GEOM, '"original_width":641,"original_height":480') + "," + UTT
+        if i == 1700:
+            image = "broken.png"
+        if i == 2100:
+            image, results = "broken.png", rect("t", "R0_target", GEOM, '"image_rotation":0') + "," + UTT
+        if i == 2500:
+            results = rect("t", "no_such_label", GEOM)
+        tasks.append('{"id": ' + str(i) + ', "data": {"image": "' + image + '", "note": "' + note +
+                     '"}, "annotations": [{"id": 1, "result": [' + results + "]}]}")
+    put(f"{d}/commit.json", "[" + ",\n".join(tasks) + "]")
+
+
 def grasp_cli(out):
     """tests/grasp/replay_test.cc (Cli.ReplayBadPcdIsOneLineAndExit2)."""
     put(os.path.join(out, "grasp", "bad.pcd"), "")
@@ -170,9 +326,11 @@ def main():
     if len(args) != 1:
         sys.exit(__doc__.strip().splitlines()[2])
     out = args[0]
+    repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # the checkout this script is in
     validators_cli(out)
     eval_cli(out)
     labelstudio_cli(out)
+    labelstudio_ingest(out, repo)
     grasp_cli(out)
     runtime_cli(out)
     annotator_cli(out)
