@@ -272,6 +272,50 @@ def runtime_cli(out):
     put(os.path.join(out, "runtime", "terminal-answers.txt"), "No, I want the banana.\nyes\n")
 
 
+def module_requests(out):
+    """Module protocol sessions for `imdial module-server` (runtime/PROTOCOL.md): the handshake, then
+    one request each: every method, and malformed boxes and lines."""
+    d = os.path.join(out, "runtime", "requests")
+    hello = '{"hello":"imdial-modules","protocol":1}\n'
+    scene = ('"record":"syn-val-0","image":"scene.png","width":640,"height":480,'
+             '"regions":[{"box":[338,27,430,181],"category":"banana"},{"box":[28,296,141,423],"category":"cup"}]')
+    dialogue = '{"utterance":"I am thirsty","turns":[{"question":"Do you want the banana?","answer":"No."}]}'
+
+    def request(calls, rid=1):
+        return '{"id":' + str(rid) + "," + scene + ',"calls":[' + ",".join(calls) + "]}\n"
+    boxes = "[[338,27,430,181],[28,296,141,423]]"
+    every = [
+        '{"method":"propose","dialogue":' + dialogue + "}",
+        '{"method":"score","dialogue":' + dialogue + ',"boxes":' + boxes + "}",
+        '{"method":"ask","dialogue":' + dialogue + ',"boxes":' + boxes + "}",
+        '{"method":"interpret","boxes":' + boxes + ',"question":"Do you want the cup?","answer":"Yes."}',
+        '{"method":"interpret","boxes":' + boxes + ',"question_from":{"call":2,"box":1},"answer":"Yes."}',
+    ]
+    put(f"{d}/every-method.jsonl", hello + request(every) + request(every[:2], 2))
+    score = '{"method":"score","dialogue":' + dialogue + ',"boxes":BOXES}'
+    for name, bad in (("box-arity", "[[338,27,430]]"), ("box-nonfinite", "[[1e999,27,430,181]]"),
+                      ("box-inverted", "[[430,181,338,27]]"), ("box-string", '[["338",27,430,181]]')):
+        put(f"{d}/{name}.jsonl", hello + request([score.replace("BOXES", bad)]))
+    put(f"{d}/not-json.jsonl", hello + "not json\n")
+    put(f"{d}/unknown-method.jsonl", hello + request(['{"method":"dance"}']))
+    put(f"{d}/wrong-protocol.jsonl", '{"hello":"imdial-modules","protocol":2}\n')
+
+
+def box_edges(out):
+    """Boxes that are non-finite (1e999 reads as inf) or inverted, for every reader of boxes
+    (issue #17 point 3 gives them one rule: these cases show what each reader does)."""
+    d = os.path.join(out, "boxes")
+    for name, box in (("nonfinite", [1e999, 180, 140, 330]), ("inverted", [140, 330, 60, 180])):
+        r = good_record()
+        r["regions"][0]["box"] = box
+        put(f"{d}/{name}.imdial.jsonl", jsonl([r]).replace("Infinity", "1e999"))
+        put(f"{d}/{name}.predictions.jsonl", '{"id":"val-0","box":' + json.dumps(box).replace("Infinity", "1e999") +
+            '}\n{"id":"val-1","box":[100,100,200,200]}\n')
+        put(f"{d}/{name}.prograsp.json", '[{"instruction": "I am thirsty", "bbox_cands": [' +
+            json.dumps(box).replace("Infinity", "1e999") + ', [200, 210, 260, 330]], "gt_bbox": 0, '
+            '"question1": "Do you want the can of coke?", "answer1": "Yes, that one.", "image_name": "kitchen_0001.png"}]')
+
+
 def annotator_cli(out):
     """tests/annotator/fixture.h Fixture(1) and server_test.cc's AnnotateCommand tests."""
     d = os.path.join(out, "annotator")
@@ -334,6 +378,8 @@ def main():
     grasp_cli(out)
     runtime_cli(out)
     annotator_cli(out)
+    module_requests(out)
+    box_edges(out)
     crash_safety(out, big)
 
 

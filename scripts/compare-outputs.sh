@@ -198,8 +198,8 @@ normalise_rule() {  # SIDE_FOLDER PATH_PATTERN KEY SED_EXPRESSION
 }
 normalise() {  # SIDE_FOLDER
   local root="$1"
-  # replay reports each episode's wall-clock time.
-  normalise_rule "$root" '*' '"time_ms":' 's/"time_ms":[-+.0-9eE]+/"time_ms":<ms>/g'
+  # replay and replay-bench report wall-clock times: each episode's, each method's, the table fit's.
+  normalise_rule "$root" '*' '_ms":' 's/"(time_ms|table_fit_ms)":[-+.0-9eE]+/"\1":<ms>/g'
 }
 
 # The files and folders under each case folder, with type and mode (diff -r compares contents).
