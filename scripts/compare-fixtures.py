@@ -81,6 +81,107 @@ def validators_cli(out):
     os.makedirs(f"{d}/empty-data-dir", exist_ok=True)  # DataDirComesFromTheEnvironment: no words/ there
 
 
+def rule_cases():
+    """tests/validators/rules_test.cc rule_cases(): rule -> (trip, pass) mutations of [good_record()]
+    (pass None: the good record unchanged)."""
+    def rnd(ask, q, a, c):
+        return {"ask": ask, "question": q, "answer": a, "candidates": c}
+
+    def region(box, cat):
+        return {"box": box, "category": cat}
+
+    def setbox(i, box):
+        def f(v):
+            v[0]["regions"][i]["box"] = box
+        return f
+
+    def seq(*fs):
+        def f(v):
+            for g in fs:
+                g(v)
+        return f
+
+    def set0(key, value):
+        def f(v):
+            v[0][key] = value
+        return f
+
+    def set_round(key, value):
+        def f(v):
+            v[0]["rounds"][0][key] = value
+        return f
+
+    def no_category(v):
+        del v[0]["regions"][0]["category"]
+
+    def unreachable_pass(v):
+        v[0]["regions"].append(region([61, 181, 140, 330], "can of coke"))
+        v[0]["candidates"] = [1, 2]
+        v[0]["rounds"][0] = rnd(2, "Is it the red can?", "Yes.", [2])
+
+    def ask_trip(v):
+        v[0]["regions"].append(region([400, 100, 500, 300], "cup"))
+        v[0]["rounds"][0] = rnd(2, "Do you want the cup?", "No, the can.", [0])
+
+    def ask_pass(v):
+        v[0]["regions"].append(region([400, 100, 500, 300], "cup"))
+        v[0]["candidates"] = [0]
+        v[0]["rounds"] = [rnd(0, "The red can?", "Maybe, show me others.", [0, 2]), rnd(2, "Do you want the cup?", "No.", [0])]
+
+    def unseen(category, utterance=None):
+        def f(v):
+            v[0]["split"] = "train"
+            u = good_record("unseen-0001", "test-unseen", "images/other.png")
+            u["rounds"] = []
+            u["regions"][0]["category"] = category
+            if utterance:
+                u["utterance"] = utterance
+            v.append(u)
+        return f
+
+    def x2(value):
+        def f(v):
+            v[0]["regions"][1]["box"][2] = value
+        return f
+
+    return {
+        "duplicate-id": (lambda v: v.append(good_record("val-0001", "val")),
+                         lambda v: v.append(good_record("val-0002", "val"))),
+        "index-range": (set0("candidates", [0, 5]), None),
+        "box-order": (setbox(1, [260, 210, 200, 330]), None),
+        "box-outside-image": (x2(640.5), x2(640)),
+        "box-too-small": (setbox(1, [10, 10, 13.9, 40]), setbox(1, [10, 10, 14, 40])),
+        "utterance-empty": (set0("utterance", " \t"), None),
+        "question-empty": (set_round("question", ""), None),
+        "answer-empty": (set_round("answer", "  "), None),
+        "target-not-final": (set_round("candidates", [1]), seq(set0("split", "test-seen"), set0("rounds", []))),
+        "target-unreachable": (seq(set0("candidates", [1]), lambda v: v[0]["rounds"].__setitem__(
+            0, rnd(1, "Is it the bottle?", "No.", [1]))), unreachable_pass),
+        "ask-not-candidate": (ask_trip, ask_pass),
+        "answer-polarity": (lambda v: v[0]["rounds"].__setitem__(0, rnd(1, "Do you want the water?", "Yes, that one.", [0])),
+                            lambda v: v[0]["rounds"].__setitem__(0, rnd(1, "Do you want the water?", "No, the red can.",
+                                                                         [0]))),
+        "names-category": (set0("utterance", "I want a COKE"), None),
+        "target-category-missing": (no_category, None),
+        "duplicate-region": (setbox(1, [61, 181, 140, 331]), setbox(1, [68, 180, 140, 330])),
+        "split-image-leak": (lambda v: v.append(good_record("train-0001", "train")),
+                             lambda v: v.append(good_record("train-0001", "train", "images/desk.png"))),
+        "unseen-category-in-train": (unseen("Can_of_Coke"), unseen("stapler", "I need to bind these pages")),
+    }
+
+
+def validator_rules(out):
+    """One file per rule that trips it, and one that passes it where the test has one."""
+    d = os.path.join(out, "validators", "rules")
+    for rule, (trip, passing) in rule_cases().items():
+        for kind, change in (("trip", trip), ("pass", passing)):
+            if change is None:
+                continue
+            v = [good_record()]
+            change(v)
+            put(f"{d}/{rule}.{kind}.imdial.jsonl", jsonl(v))
+
+
 def eval_cli(out):
     """tests/eval/cli_test.cc (EvalCli.*): 4 val records on target [100,100,200,200], predictions."""
     d = os.path.join(out, "eval")
@@ -372,6 +473,7 @@ def main():
     out = args[0]
     repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # the checkout this script is in
     validators_cli(out)
+    validator_rules(out)
     eval_cli(out)
     labelstudio_cli(out)
     labelstudio_ingest(out, repo)
