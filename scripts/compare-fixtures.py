@@ -182,6 +182,62 @@ def validator_rules(out):
             put(f"{d}/{rule}.{kind}.imdial.jsonl", jsonl(v))
 
 
+def png_recompressed(data):
+    """The same PNG picture with other bytes: its pixel stream recompressed at another zlib level."""
+    pos, chunks = 8, []
+    while pos < len(data):
+        n = struct.unpack(">I", data[pos:pos + 4])[0]
+        chunks.append((data[pos + 4:pos + 8], data[pos + 8:pos + 8 + n]))
+        pos += 12 + n
+    idat = zlib.compress(zlib.decompress(b"".join(c for k, c in chunks if k == b"IDAT")), 1)
+    out, done = data[:8], False
+
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+    for kind, body in chunks:
+        if kind == b"IDAT":
+            if not done:
+                out += chunk(b"IDAT", idat)
+                done = True
+        else:
+            out += chunk(kind, body)
+    return out
+
+
+def validator_image_rules(out, repo):
+    """tests/validators/rules_test.cc ImageRules.*: records over copies of the example images. The
+    test's look-alike is a JPEG re-encode; here it is the same pixels recompressed (other bytes)."""
+    d = os.path.join(out, "validators", "image-rules")
+    examples = os.path.join(repo, "data", "examples", "images")
+    kitchen_png = open(os.path.join(examples, "kitchen_0001.png"), "rb").read()
+    put(f"{d}/images/kitchen.png", kitchen_png)
+    put(f"{d}/images/desk.png", open(os.path.join(examples, "desk_0002.png"), "rb").read())
+    put(f"{d}/images/kitchen_copy.png", png_recompressed(kitchen_png))
+    put(f"{d}/images/kitchen_again.png", kitchen_png)
+    put(f"{d}/images/text.png", "not a png")
+    sha = hashlib.sha256(kitchen_png).hexdigest()
+
+    def kitchen(rid="val-0001", split="val"):
+        r = good_record(rid, split, "images/kitchen.png")
+        r["image"]["sha256"] = sha
+        return r
+    missing, text, wrong_sha, big = kitchen(), kitchen(), kitchen(), kitchen()
+    missing["image"]["file"] = "images/nope.png"
+    text["image"] = {"file": "images/text.png", "width": 640, "height": 480}
+    wrong_sha["image"]["sha256"] = "a" * 64
+    big["image"].update(width=1280, height=960)
+    cases = {
+        "matches": [kitchen()], "missing": [missing], "not-an-image": [text], "sha256": [wrong_sha], "size": [big],
+        "near-duplicate": [kitchen(), good_record("train-0001", "train", "images/kitchen_copy.png")],
+        "near-duplicate-other": [kitchen(), good_record("train-0001", "train", "images/desk.png")],
+        "near-duplicate-same-split": [kitchen(), good_record("val-0002", "val", "images/kitchen_copy.png")],
+        "leak-by-hash": [good_record("val-0001", "val", "images/kitchen.png"),
+                         good_record("train-0001", "train", "images/kitchen_again.png")],
+    }
+    for name, records in cases.items():
+        put(f"{d}/{name}.imdial.jsonl", jsonl(records))
+
+
 def eval_cli(out):
     """tests/eval/cli_test.cc (EvalCli.*): 4 val records on target [100,100,200,200], predictions."""
     d = os.path.join(out, "eval")
@@ -474,6 +530,7 @@ def main():
     repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # the checkout this script is in
     validators_cli(out)
     validator_rules(out)
+    validator_image_rules(out, repo)
     eval_cli(out)
     labelstudio_cli(out)
     labelstudio_ingest(out, repo)
