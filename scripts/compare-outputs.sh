@@ -21,7 +21,9 @@
 # old binary's source tree. Output: per invocation that differs, its command and the head of the
 # diff; then "N invocations, K differ". Exit 0 when identical, 1 when any differ, 2 on misuse.
 # What legitimately differs between two runs of one binary is normalised in normalise() below,
-# each rule with its reason; nothing else is excluded.
+# each rule with its reason (today only wall-clock times: replay's and replay-bench's "time_ms"
+# and "table_fit_ms"); nothing else is excluded. What is covered, and what is not and why:
+# the comments of scripts/compare-outputs.cases. A run takes a few minutes on 2 idle cores.
 #
 # Options:
 #   --build-base REV  build REV (git worktree + scripts/build.sh) and use it as OLD
@@ -51,7 +53,7 @@ while (($#)); do
     --timeout) (($# >= 2)) && [[ "$2" =~ ^[0-9]+$ ]] || usage; timeout_s="$2"; shift 2 ;;
     --keep) keep=1; shift ;;
     --list) list=1; shift ;;
-    -h|--help) sed -n '2,33p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,34p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --) shift; positional+=("$@"); break ;;
     -*) echo "compare-outputs: unknown option '$1'" >&2; usage ;;
     *) positional+=("$1"); shift ;;
