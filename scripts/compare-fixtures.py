@@ -473,6 +473,24 @@ def box_edges(out):
             '"question1": "Do you want the can of coke?", "answer1": "Yes, that one.", "image_name": "kitchen_0001.png"}]')
 
 
+def intrinsics(out, repo):
+    """Camera intrinsics with fx = 0 in each reader of them (issue #17 point 7: two readers, one
+    without the fx, fy > 0 check): a Label Studio mapping and an IM-Dial record's cloud."""
+    d = os.path.join(out, "intrinsics")
+    mapping = json.load(open(os.path.join(repo, "data", "labelstudio", "imdial.mapping.json")))
+    for name, fx in (("fx0", 0), ("ok", 615)):
+        mapping["cloud"] = {"data_key": "cloud", "format": "depth16-png", "depth_scale": 0.001,
+                            "intrinsics": {"fx": fx, "fy": 615, "cx": 320, "cy": 240}}
+        put(f"{d}/mapping-{name}.json", json.dumps(mapping, indent=2) + "\n")
+        r = record("d0", "test-seen", "color.png", [((282, 137, 360, 267), "box")], "I need something to keep my pens in", [0], [], 0)
+        r["cloud"] = {"file": "depth.png", "format": "depth16-png",
+                      "intrinsics": {"fx": fx, "fy": 615, "cx": 320, "cy": 240}, "depth_scale": 0.001}
+        keys = list(r)  # the cloud goes after the image, as the writer puts it
+        keys.insert(keys.index("image") + 1, keys.pop(keys.index("cloud")))
+        put(f"{d}/record-{name}.imdial.jsonl", jsonl([{k: r[k] for k in keys}]))
+    put(f"{d}/episode.jsonl", '{"id":"d0","box":[282,137,360,267]}\n')
+
+
 def annotator_cli(out):
     """tests/annotator/fixture.h Fixture(1) and server_test.cc's AnnotateCommand tests."""
     d = os.path.join(out, "annotator")
@@ -539,6 +557,7 @@ def main():
     annotator_cli(out)
     module_requests(out)
     box_edges(out)
+    intrinsics(out, repo)
     crash_safety(out, big)
 
 
