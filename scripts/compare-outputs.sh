@@ -166,8 +166,9 @@ done
 # ------------------------------------------------------------------ running one side
 work="$(mktemp -d "${TMPDIR:-/tmp}/imdial-compare.XXXXXX")" || die "cannot make a scratch folder"
 scratch="$work/run"  # the one path both sides run in
+trap 'rm -rf "$work"; exit 130' INT TERM
 mkdir -p "$work/bin"
-python3 "$repo/scripts/compare-fixtures.py" "$work/inputs" || die "compare-fixtures.py failed"
+python3 "$repo/scripts/compare-fixtures.py" "$work/inputs" || { rm -rf "$work"; die "compare-fixtures.py failed"; }
 
 run_side() {  # SIDE BINARY
   local side="$1" bin="$2" i name meta start
