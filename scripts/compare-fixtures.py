@@ -5,8 +5,9 @@ usage: compare-fixtures.py OUTDIR [--big N]
 
 Each function below names the test whose fixture it reproduces (same records, same bytes where
 the test writes bytes; IM-Dial records in the compact layout formats/src/imdial_io.cc writes).
-The output depends on nothing but this file, so the old and the new binary get identical inputs.
-Python's standard library only.
+The output depends only on this file and on files of this checkout (tests/data/compare/, two
+example images, the default Label Studio mapping), so the old and the new binary get identical
+inputs. Python's standard library only.
 """
 import hashlib
 import json
@@ -319,21 +320,6 @@ def labelstudio_bad_cases():
     }
 
 
-TWO_ANNOTATIONS = """[{"id": 30, "data": {"image": "kitchen_0001.png"}, "annotations": [
- {"id": 1, "completed_by": 1, "ground_truth": false, "updated_at": "2023-01-01T10:00:00.000000Z", "result": [
-  {"id":"t","type":"rectanglelabels","from_name":"box","to_name":"scene","original_width":640,"original_height":480,
-   "value":{"x":10,"y":10,"width":10,"height":10,"rotation":0,"rectanglelabels":["R0_target"]}},
-  {"id":"u","type":"textarea","from_name":"utterance","to_name":"scene","value":{"text":["first"]}}]},
- {"id": 2, "completed_by": 2, "ground_truth": true, "updated_at": "UPDATED", "result": [
-  {"id":"t","type":"rectanglelabels","from_name":"box","to_name":"scene","original_width":640,"original_height":480,
-   "value":{"x":20,"y":20,"width":10,"height":10,"rotation":0,"rectanglelabels":["R0_target"]}},
-  {"id":"u","type":"textarea","from_name":"utterance","to_name":"scene","value":{"text":["second"]}}]}]}]"""
-
-PREDICTIONS_ONLY = """[{"id": 31, "data": {"image": "kitchen_0001.png"}, "annotations": [], "predictions": [
-   {"id": 4, "model_version": "m", "result": [
-    {"id":"t","type":"rectanglelabels","from_name":"box","to_name":"scene","original_width":640,"original_height":480,
-     "value":{"x":10,"y":10,"width":10,"height":10,"rotation":0,"rectanglelabels":["R0_target"]}},
-    {"id":"u","type":"textarea","from_name":"utterance","to_name":"scene","value":{"text":["predicted"]}}]}]}]"""
 
 
 def labelstudio_ingest(out, repo):
@@ -351,10 +337,14 @@ def labelstudio_ingest(out, repo):
         '"depth_scale":0.001,"intrinsics":{"fx":615,"fy":615,"cx":320,"cy":240}}}')
     put(f"{d}/mapping/version.json", '{"imdial_labelstudio_mapping":2}')
     # SeveralAnnotationsNeedAnExplicitChoice, PredictionsOnlyWithTheFlag.
+    # (The two exports are the test's literals, kept in tests/data/compare/.)
+    compare = os.path.join(repo, "tests", "data", "compare")
+    two = open(os.path.join(compare, "two-annotations.json"), encoding="utf-8").read().rstrip("\n")
     for name, updated in (("newer", "2023-01-02T10:00:00.000000Z"), ("older", "2022-12-31T10:00:00.000000Z"),
                           ("tie", "2023-01-01T10:00:00.000000Z")):
-        put(f"{d}/two-annotations-{name}.json", TWO_ANNOTATIONS.replace("UPDATED", updated))
-    put(f"{d}/predictions-only.json", PREDICTIONS_ONLY)
+        put(f"{d}/two-annotations-{name}.json", two.replace("UPDATED", updated))
+    put(f"{d}/predictions-only.json",
+        open(os.path.join(compare, "predictions-only.json"), encoding="utf-8").read().rstrip("\n"))
     # ByteOffsetPointsIntoTheRightTask.
     good = '{"id": 1, "data": {"image": "a.png"}, "annotations": []}'
     put(f"{d}/byte-offset.json", "[\n" + good + ',\n{"id": 2, "data": {"image": "a.png"}, "annotations": [tru]}\n]')
