@@ -27,11 +27,12 @@
 #
 # Options:
 #   --build-base REV  build REV (git worktree + scripts/build.sh) and use it as OLD
-#   --only REGEX      run only the cases whose name matches REGEX (grep -E)
+#   --only REGEX      run only the cases whose name matches REGEX (grep -E), and the cases they
+#                     read outputs of ($CASES/NAME)
 #   --lines N         diff lines shown per differing case (default 40)
 #   --keep            keep the scratch folder (it is kept anyway when something differs)
 #   --timeout S       seconds one invocation may take (default 300)
-#   --list            print the cases (name and command) and exit
+#   --list            print the cases (name and command; with --only, those it runs) and exit
 set -uo pipefail
 
 repo="$(cd "$(dirname "$0")/.." && pwd)"
@@ -53,7 +54,7 @@ while (($#)); do
     --timeout) (($# >= 2)) && [[ "$2" =~ ^[0-9]+$ ]] || usage; timeout_s="$2"; shift 2 ;;
     --keep) keep=1; shift ;;
     --list) list=1; shift ;;
-    -h|--help) sed -n '2,34p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,35p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --) shift; positional+=("$@"); break ;;
     -*) echo "compare-outputs: unknown option '$1'" >&2; usage ;;
     *) positional+=("$1"); shift ;;
@@ -108,10 +109,38 @@ add_bad_input_cases() {
 read_table
 add_bad_input_cases
 
+# A case that reads $CASES/NAME/ needs case NAME to have run before it.
+declare -A index_of needs
+for i in "${!names[@]}"; do index_of["${names[$i]}"]=$i; done
+for i in "${!names[@]}"; do
+  rest="${commands[$i]}" deps=""
+  while [[ "$rest" =~ \$CASES/([A-Za-z0-9._-]+) ]]; do
+    dep="${BASH_REMATCH[1]}"
+    rest="${rest#*"\$CASES/$dep"}"
+    [[ -n "${index_of[$dep]:-}" ]] || die "case '${names[$i]}' reads \$CASES/$dep, which is no case"
+    ((${index_of[$dep]} < i)) || die "case '${names[$i]}' reads \$CASES/$dep, which runs after it"
+    deps+=" ${index_of[$dep]}"
+  done
+  needs[$i]="$deps"
+done
+declare -A chosen
+for i in "${!names[@]}"; do
+  [[ -z "$only" ]] || grep -Eq -- "$only" <<<"${names[$i]}" || continue
+  chosen[$i]=1
+done
+((${#chosen[@]})) || die "--only '$only' matches no case"
+for ((i = ${#names[@]} - 1; i >= 0; i--)); do  # with --only, add what the chosen cases read
+  [[ -n "${chosen[$i]:-}" ]] || continue
+  for d in ${needs[$i]}; do chosen[$d]=1; done
+done
+selected=()
+for i in "${!names[@]}"; do [[ -z "${chosen[$i]:-}" ]] || selected+=("$i"); done
+
 if ((list)); then
-  for i in "${!names[@]}"; do printf '%-26s %s\n' "${names[$i]}" "${commands[$i]}"; done
+  for i in "${selected[@]}"; do printf '%-26s %s\n' "${names[$i]}" "${commands[$i]}"; done
   exit 0
 fi
+
 
 # Every command of tools/commands.cc and every subcommand should have its help.* case.
 check_help_cases() {
@@ -156,12 +185,6 @@ for b in "$old" "$new"; do [[ -f "$b" && -x "$b" ]] || die "'$b' is not an execu
 old="$(realpath "$old")" new="$(realpath "$new")"
 command -v python3 >/dev/null || die "python3 is needed (scripts/compare-fixtures.py)"
 
-selected=()
-for i in "${!names[@]}"; do
-  [[ -z "$only" ]] || grep -Eq -- "$only" <<<"${names[$i]}" || continue
-  selected+=("$i")
-done
-((${#selected[@]})) || die "--only '$only' matches no case"
 
 # ------------------------------------------------------------------ running one side
 work="$(mktemp -d "${TMPDIR:-/tmp}/imdial-compare.XXXXXX")" || die "cannot make a scratch folder"
