@@ -210,7 +210,7 @@ run_side() {  # SIDE BINARY
         REPO="$repo" IN="$scratch/in" CASES="$scratch/cases" OUT="$scratch/cases/$name" \
         timeout -k 10 "$timeout_s" bash -c "${commands[$i]}") </dev/null >"$meta/stdout" 2>"$meta/stderr"
     echo "$?" >"$meta/exit"
-    echo "$name $start $EPOCHREALTIME" >>"$work/$side/seconds"  # not compared: for --slowest
+    echo "$name $start $EPOCHREALTIME" >>"$work/$side/seconds"  # not compared: the side times
   done
   mv "$scratch" "$work/$side/tree"
 }
