@@ -2,6 +2,8 @@
 add_library(imdial_formats
   src/atomic_file.cc
   src/box.cc
+  src/chart.cc
+  src/drawing.cc
   src/error.cc
   src/hash.cc
   src/image.cc
@@ -12,13 +14,14 @@ add_library(imdial_formats
   src/lines.cc
   src/ordered_pool.cc
   src/quantize.cc
+  src/raster.cc
   src/text.cc
 )
 target_include_directories(imdial_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)  # line_blocks.h parses on several threads
 target_link_libraries(imdial_formats
   PUBLIC simdjson::simdjson Threads::Threads opencv_core ${CMAKE_DL_LIBS}
-  PRIVATE OpenSSL::Crypto)
+  PRIVATE OpenSSL::Crypto opencv_imgproc)  # imgproc draws the charts and the scene pictures
 target_include_directories(imdial_formats SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # OpenCV's codecs, in a module opened on first use (image_codecs.h says why). No library links
