@@ -1,11 +1,11 @@
 # imdial_validators: the rule catalogue, `validate`, `split` and `stats`.
 # Depends on imdial_formats and imdial_converters only (and OpenCV: img_hash for near-duplicate
-# images, imgproc/imgcodecs for the charts; img_hash is opencv_contrib, Debian libopencv-contrib-dev).
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs img_hash)
+# images, the imgcodecs header for its IMREAD_* flags; img_hash is opencv_contrib, Debian
+# libopencv-contrib-dev). The charts are formats' chart.h.
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs img_hash)
 add_library(imdial_validators
   src/dataset.cc
   src/lexicon.cc
-  src/plot.cc
   src/rules.cc
   src/split.cc
   src/stats.cc
@@ -14,5 +14,5 @@ add_library(imdial_validators
 target_include_directories(imdial_validators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imdial_validators
   PUBLIC imdial_formats
-  PRIVATE opencv_core opencv_imgproc opencv_img_hash)
+  PRIVATE opencv_core opencv_img_hash)
 target_include_directories(imdial_validators SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

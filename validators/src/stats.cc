@@ -5,14 +5,11 @@
 #include <cstdio>
 #include <set>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "imdial/formats/atomic_file.h"
-#include "imdial/formats/image_codecs.h"
+#include "imdial/formats/chart.h"
 #include "imdial/formats/json.h"
 #include "imdial/validators/dataset.h"
 #include "imdial/validators/lexicon.h"
-#include "plot.h"
 
 namespace imdial::validators {
 namespace {
@@ -47,8 +44,8 @@ void write_histogram(JsonWriter& w, const IntHistogram& h) {
 }
 
 // Every value from the smallest to the largest key, zeros included, as chart bars.
-plot::Bars int_bars(const IntHistogram& h, std::string title, std::string x_label) {
-  plot::Bars b;
+chart::BarChart int_bars(const IntHistogram& h, std::string title, std::string x_label) {
+  chart::BarChart b;
   b.title = std::move(title);
   b.x_label = std::move(x_label);
   b.y_label = "dialogues";
@@ -61,15 +58,6 @@ plot::Bars int_bars(const IntHistogram& h, std::string title, std::string x_labe
   return b;
 }
 
-Status write_png(const cv::Mat& img, const std::filesystem::path& path) {
-  std::vector<unsigned char> buf;
-  if (!image_codecs::imencode(".png", img, buf)) {
-    Error e = make_error("cannot encode PNG");
-    e.file = path.string();
-    return e;
-  }
-  return write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
-}
 
 }  // namespace
 
@@ -162,9 +150,9 @@ Result<std::vector<std::filesystem::path>> write_plots(const DatasetStats& st, c
     e.file = dir.string();
     return e;
   }
-  std::vector<std::pair<std::string, cv::Mat>> charts;
+  std::vector<std::pair<std::string, Result<std::string>>> charts;  // file name, PNG bytes
   {
-    plot::Bars b;
+    chart::BarChart b;
     b.title = "Dialogues per split (" + std::to_string(st.records) + " in all)";
     b.x_label = "split";
     b.y_label = "dialogues";
@@ -173,10 +161,10 @@ Result<std::vector<std::filesystem::path>> write_plots(const DatasetStats& st, c
         b.labels.push_back(s);
         b.values.push_back(static_cast<double>(it->second));
       }
-    charts.emplace_back("splits.png", plot::render(b));
+    charts.emplace_back("splits.png", chart::render_png(b));
   }
   {
-    plot::Bars b;
+    chart::BarChart b;
     b.horizontal = true;
     b.title = "Target categories (" + std::to_string(st.categories.size()) + ")";
     b.x_label = "dialogues";
@@ -185,13 +173,13 @@ Result<std::vector<std::filesystem::path>> write_plots(const DatasetStats& st, c
       b.labels.push_back(c.empty() ? "(none)" : c);
       b.values.push_back(static_cast<double>(m));
     }
-    charts.emplace_back("categories.png", plot::render(b));
+    charts.emplace_back("categories.png", chart::render_png(b));
   }
   charts.emplace_back("candidates.png",
-                      plot::render(int_bars(st.candidates, "Candidates per dialogue |R_0|", "candidate regions in R_0")));
-  charts.emplace_back("rounds.png", plot::render(int_bars(st.rounds, "Question-answer rounds per dialogue", "rounds N")));
+                      chart::render_png(int_bars(st.candidates, "Candidates per dialogue |R_0|", "candidate regions in R_0")));
+  charts.emplace_back("rounds.png", chart::render_png(int_bars(st.rounds, "Question-answer rounds per dialogue", "rounds N")));
   {
-    plot::Histogram h;
+    chart::Histogram h;
     h.title = "Utterance length (mean " + num(st.utterance.mean) + " words)";
     h.x_label = "words in the utterance";
     h.y_label = "dialogues";
@@ -200,25 +188,29 @@ Result<std::vector<std::filesystem::path>> write_plots(const DatasetStats& st, c
     h.width = 1;
     h.counts.assign(static_cast<std::size_t>(hi), 0.0);
     for (const auto& [k, v] : st.utterance_words) h.counts[static_cast<std::size_t>(k)] = static_cast<double>(v);
-    charts.emplace_back("utterance_length.png", plot::render(h));
+    charts.emplace_back("utterance_length.png", chart::render_png(h));
   }
   {
-    plot::Histogram h;
+    chart::Histogram h;
     h.title = "Box size (median " + num(st.box_side.median) + " px, " + std::to_string(st.box_side.n) + " regions)";
     h.x_label = "sqrt(box area), pixels";
     h.y_label = "regions";
     const double top = std::max(1.0, st.box_side.max);
-    const auto ticks = plot::nice_ticks(0, top, 25, false);
+    const auto ticks = chart::nice_ticks(0, top, 25, false);
     h.width = ticks.size() > 1 ? ticks[1] - ticks[0] : 1;
     h.origin = 0;
     h.counts.assign(static_cast<std::size_t>(std::floor(top / h.width)) + 1, 0.0);
     for (double v : st.box_sides) h.counts[std::min(h.counts.size() - 1, static_cast<std::size_t>(v / h.width))] += 1;
-    charts.emplace_back("box_size.png", plot::render(h));
+    charts.emplace_back("box_size.png", chart::render_png(h));
   }
   std::vector<std::filesystem::path> out;
-  for (const auto& [name, img] : charts) {
+  for (auto& [name, png] : charts) {
     const auto path = dir / name;
-    if (auto s = write_png(img, path); !s) return s.error();
+    if (!png) {
+      png.error().file = path.string();
+      return png.error();
+    }
+    if (auto s = write_file_atomically(path, *png); !s) return s.error();
     out.push_back(path);
   }
   return out;
