@@ -1,7 +1,7 @@
-# imdial_eval: the evaluator (metrics, intervals, reports, plots, viz). Depends on imdial_formats.
+# imdial_eval: the evaluator (metrics, intervals, reports, viz). Depends on imdial_formats (its
+# drawing.h draws the viz pictures; OpenCV imgproc here only resizes the scene images).
 add_library(imdial_eval
   src/evaluate.cc
-  src/plot.cc
   src/predictions.cc
   src/render.cc
   src/stats.cc

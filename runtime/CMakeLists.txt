@@ -1,6 +1,7 @@
 # imdial_runtime: Algorithm 1 of the PROGrasp paper (pragmatic inference), module backends
 # (process protocol, recorded, built-in baseline), simulated and human users.
-# Depends on imdial_formats, imdial_converters and (for the sweep plot) imdial_eval.
+# Depends on imdial_formats and imdial_converters; the sweep plot and run --draw draw through
+# formats' chart.h and drawing.h.
 add_library(imdial_runtime
   src/modules.cc
   src/wire.cc
@@ -14,7 +15,8 @@ add_library(imdial_runtime
   src/run.cc
   src/draw.cc
   src/sweep.cc
+  src/sweep_plot.cc
 )
 target_include_directories(imdial_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(imdial_runtime PUBLIC imdial_eval imdial_converters imdial_formats PRIVATE opencv_core opencv_imgproc)
+target_link_libraries(imdial_runtime PUBLIC imdial_converters imdial_formats PRIVATE opencv_core opencv_imgproc)
 target_include_directories(imdial_runtime SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -57,7 +57,7 @@ Result<std::vector<double>> parse_grid(std::string_view text) {
   return out;
 }
 
-Result<std::vector<eval::SweepRow>> sweep(const SweepOptions& o) {
+Result<std::vector<SweepRow>> sweep(const SweepOptions& o) {
   if (auto s = o.check(); !s) return s.error();
   auto data = read_imdial_file(o.dataset);
   if (!data.ok()) return data.errors.front();
@@ -71,7 +71,7 @@ Result<std::vector<eval::SweepRow>> sweep(const SweepOptions& o) {
   std::vector<Point> grid;
   for (int t : o.rounds)
     for (double l : o.lambdas) grid.push_back({l, t});
-  std::vector<eval::SweepRow> rows(grid.size());
+  std::vector<SweepRow> rows(grid.size());
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::optional<Error> failure;
@@ -127,7 +127,7 @@ Result<std::vector<eval::SweepRow>> sweep(const SweepOptions& o) {
         if (!failure) failure = *err;
         break;
       }
-      eval::SweepRow& row = rows[i];
+      SweepRow& row = rows[i];
       row.lambda = d.lambda;
       row.rounds = d.rounds;
       row.hits = hits;
@@ -142,12 +142,12 @@ Result<std::vector<eval::SweepRow>> sweep(const SweepOptions& o) {
   for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   if (failure) return *failure;
-  eval::SweepPlotOptions po;
+  SweepPlotOptions po;
   std::string tau;
   append_json_number(tau, o.tau);
   po.title = "Acc@" + tau + " vs lambda (" + o.dataset.filename().string() + ")";
   po.y_label = "Acc@" + tau + " (%)";
-  if (auto s = eval::write_sweep_outputs(rows, o.output_dir / "sweep.csv", o.output_dir / "sweep.png", po); !s)
+  if (auto s = write_sweep_outputs(rows, o.output_dir / "sweep.csv", o.output_dir / "sweep.png", po); !s)
     return s.error();
   return rows;
 }

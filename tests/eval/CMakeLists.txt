@@ -3,7 +3,7 @@ imdial_test(test_eval
   stats_test.cc
   predictions_test.cc
   report_test.cc
-  render_test.cc
+  viz_test.cc
   cli_test.cc
   run_eval_test.cc
 )

@@ -7,9 +7,9 @@
 #include <string_view>
 #include <vector>
 
-#include "imdial/eval/plot.h"
 #include "imdial/formats/error.h"
 #include "imdial/runtime/dialogue.h"
+#include "imdial/runtime/sweep_plot.h"
 
 namespace imdial::runtime {
 
@@ -31,6 +31,6 @@ struct SweepOptions {
 // "0:1:0.1" (start:stop:step, stop included) or "0,0.5,0.9".
 Result<std::vector<double>> parse_grid(std::string_view text);
 
-Result<std::vector<eval::SweepRow>> sweep(const SweepOptions& options);
+Result<std::vector<SweepRow>> sweep(const SweepOptions& options);
 
 }  // namespace imdial::runtime

@@ -1,15 +1,16 @@
-// The hyperparameter sweep's table and plot (the paper's Figure 4): Acc@0.9 against lambda, one
-// line per round count T, with each T's upper bound as a dashed line. Drawn with OpenCV
-// imgproc/imgcodecs (no GUI); `imdial sweep` (runtime/) collects the rows and calls this.
+// The sweep's table and plot (the paper's Figure 4): Acc@tau against lambda, one line per round
+// count T, with each T's upper bound as a dashed line. `sweep` (sweep.h) collects the rows; the
+// plot is drawn through formats' line chart (chart.h).
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "imdial/formats/error.h"
 
-namespace imdial::eval {
+namespace imdial::runtime {
 
 struct SweepRow {
   double lambda = 0;
@@ -33,4 +34,4 @@ std::string format_sweep_csv(const std::vector<SweepRow>& rows);
 Status write_sweep_outputs(const std::vector<SweepRow>& rows, const std::filesystem::path& csv,
                            const std::filesystem::path& png, const SweepPlotOptions& options = {});
 
-}  // namespace imdial::eval
+}  // namespace imdial::runtime

@@ -1,4 +1,4 @@
-// The sweep plot (Figure 4) and the --viz pages render: sizes, non-blank, the colours drawn.
+// The --viz pages: the images (size, caption band, box colours) and the index, failures first.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -9,9 +9,9 @@
 
 #include "fixtures.h"
 #include "imdial/eval/evaluate.h"
-#include "imdial/eval/plot.h"
 #include "imdial/eval/viz.h"
 #include "imdial/formats/atomic_file.h"
+#include "support/pixels.h"
 
 namespace imdial::eval {
 namespace {
@@ -20,68 +20,7 @@ using testing::make_prediction;
 using testing::make_record;
 using testing::TempDir;
 
-// Pixels close to a BGR colour.
-int count_colour(const cv::Mat& img, cv::Vec3b c, int tol = 40) {
-  int n = 0;
-  for (int y = 0; y < img.rows; ++y)
-    for (int x = 0; x < img.cols; ++x) {
-      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
-      if (std::abs(p[0] - c[0]) < tol && std::abs(p[1] - c[1]) < tol && std::abs(p[2] - c[2]) < tol) ++n;
-    }
-  return n;
-}
-
-std::vector<SweepRow> paper_like_sweep() {
-  std::vector<SweepRow> rows;
-  const double ub[] = {0.55, 0.85, 0.88};
-  for (int t = 1; t <= 3; ++t)
-    for (int l = 0; l <= 10; ++l) {
-      const double lambda = l / 10.0;
-      const double acc = ub[t - 1] - 0.12 + 0.06 * std::sin(lambda * 2.5) - (t == 1 ? 0.1 : 0);
-      rows.push_back({lambda, t, acc, ub[t - 1], static_cast<std::int64_t>(std::lround(acc * 100)), 100});
-    }
-  return rows;
-}
-
-TEST(SweepPlot, WritesCsvAndANonBlankPng) {
-  TempDir dir;
-  auto rows = paper_like_sweep();
-  std::reverse(rows.begin(), rows.end());  // any order in; sorted out
-  ASSERT_TRUE(write_sweep_outputs(rows, dir / "sweep.csv", dir / "sweep.png").ok());
-  auto csv = read_file(dir / "sweep.csv");
-  ASSERT_TRUE(csv.ok());
-  std::istringstream in(*csv);
-  std::string header, first;
-  std::getline(in, header);
-  std::getline(in, first);
-  EXPECT_EQ(header, "lambda,rounds,accuracy,upper_bound,hits,n");
-  EXPECT_EQ(first.rfind("0,1,", 0), 0u) << first;
-  EXPECT_EQ(std::count(csv->begin(), csv->end(), '\n'), 34);
-
-  cv::Mat img = cv::imread((dir / "sweep.png").string(), cv::IMREAD_COLOR);
-  ASSERT_FALSE(img.empty());
-  EXPECT_EQ(img.cols, 800);
-  EXPECT_EQ(img.rows, 560);
-  cv::Mat gray;
-  cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
-  const int non_white = cv::countNonZero(gray < 250);
-  EXPECT_GT(non_white, 8000);  // axes, ticks, text, six lines
-  EXPECT_LT(non_white, img.total() / 2);
-  // The three series colours (blue, red, green as in the paper) are all drawn.
-  EXPECT_GT(count_colour(img, {200, 90, 30}), 300);
-  EXPECT_GT(count_colour(img, {40, 40, 210}), 300);
-  EXPECT_GT(count_colour(img, {60, 160, 40}), 300);
-  // Title area (top band) and x tick labels (bottom band) have ink.
-  EXPECT_GT(cv::countNonZero(gray(cv::Rect(0, 0, img.cols, 45)) < 128), 200);
-  EXPECT_GT(cv::countNonZero(gray(cv::Rect(0, img.rows - 60, img.cols, 60)) < 128), 200);
-}
-
-TEST(SweepPlot, RejectsBadRows) {
-  TempDir dir;
-  EXPECT_FALSE(write_sweep_outputs({}, dir / "a.csv", dir / "a.png").ok());
-  EXPECT_FALSE(write_sweep_outputs({{0.5, 1, 1.5, 0.5}}, dir / "a.csv", dir / "a.png").ok());
-  EXPECT_FALSE(std::filesystem::exists(dir / "a.csv"));
-}
+using imdial::testing::count_colour;
 
 TEST(Viz, ImagesAndIndexFailuresFirst) {
   TempDir dir;
