@@ -7,10 +7,11 @@
 #include <unordered_map>
 
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include <opencv2/imgproc.hpp>  // resize
 
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/box.h"
+#include "imdial/formats/drawing.h"
 #include "imdial/formats/image_codecs.h"
 #include "imdial/formats/imdial_io.h"
 
@@ -41,45 +42,6 @@ std::string html_escape(const std::string& s) {
       case '"': out += "&quot;"; break;
       default: out += c;
     }
-  }
-  return out;
-}
-
-void draw_box(cv::Mat& img, const Box& b, const cv::Scalar& c, int thickness) {
-  cv::rectangle(img, cv::Point(static_cast<int>(std::lround(b.x1)), static_cast<int>(std::lround(b.y1))),
-                cv::Point(static_cast<int>(std::lround(b.x2)), static_cast<int>(std::lround(b.y2))), c, thickness,
-                cv::LINE_AA);
-}
-
-// Greedy word wrap to a pixel width.
-std::vector<std::string> wrap(const std::string& text, int width, double scale) {
-  std::vector<std::string> lines;
-  std::string cur;
-  std::size_t i = 0;
-  while (i < text.size()) {
-    std::size_t j = text.find(' ', i);
-    if (j == std::string::npos) j = text.size();
-    const std::string word = text.substr(i, j - i);
-    const std::string trial = cur.empty() ? word : cur + " " + word;
-    int base = 0;
-    if (!cur.empty() && cv::getTextSize(trial, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base).width > width) {
-      lines.push_back(cur);
-      cur = word;
-    } else {
-      cur = trial;
-    }
-    i = j + 1;
-  }
-  if (!cur.empty()) lines.push_back(cur);
-  return lines;
-}
-
-// Hershey fonts draw ASCII only; other bytes become '?'.
-std::string ascii(const std::string& s) {
-  std::string out;
-  for (unsigned char c : s) {
-    if (c >= 0x80 && (c & 0xC0) == 0x80) continue;  // continuation byte of a multi-byte character
-    out += (c >= 0x20 && c < 0x7F) ? static_cast<char>(c) : '?';
   }
   return out;
 }
@@ -141,32 +103,30 @@ Result<VizSummary> write_viz(const std::vector<Record>& records, const std::vect
     if (job.prediction && !job.prediction->rounds.empty()) cands = job.prediction->rounds.back().candidates;
     else
       for (int i : rec.final_candidates()) cands.push_back(rec.regions[static_cast<std::size_t>(i)].box);
-    for (const Box& c : cands) draw_box(img, c, cv::Scalar(230, 200, 40), 1);
+    auto smooth = [](Colour c, int thickness) { return BoxStyle{c, thickness, true, BoxPixels::kRoundedInclusive}; };
+    for (const Box& c : cands) draw_box(img, c, smooth({40, 200, 230}, 1));
     // Target and prediction over a dark halo, so they show on objects of their own colour.
-    draw_box(img, target, cv::Scalar(0, 0, 0), 5);
-    draw_box(img, target, cv::Scalar(40, 200, 40), 3);
+    draw_box(img, target, smooth({0, 0, 0}, 5));
+    draw_box(img, target, smooth({40, 200, 40}, 3));
     if (job.prediction && job.prediction->box) {
-      draw_box(img, *job.prediction->box, cv::Scalar(255, 255, 255), 4);
-      draw_box(img, *job.prediction->box, cv::Scalar(30, 30, 230), 2);
+      draw_box(img, *job.prediction->box, smooth({255, 255, 255}, 4));
+      draw_box(img, *job.prediction->box, smooth({230, 30, 30}, 2));
       e.iou = iou(*job.prediction->box, target);
       e.failure = !is_hit(*job.prediction->box, target, o.tau);
     }
 
     // Caption: status line, then the dialogue.
     char status[160];
+    const std::string id = fold_to_ascii(rec.id), method = fold_to_ascii(e.method);
     if (e.iou >= 0)
-      std::snprintf(status, sizeof status, "%s | %s | %s | IoU %.3f | %s@%g", ascii(rec.id).c_str(), ascii(e.method).c_str(),
-                    e.split.c_str(), e.iou, e.failure ? "MISS" : "HIT", o.tau);
+      std::snprintf(status, sizeof status, "%s | %s | %s | IoU %.3f | %s@%g", id.c_str(), method.c_str(), e.split.c_str(),
+                    e.iou, e.failure ? "MISS" : "HIT", o.tau);
     else
-      std::snprintf(status, sizeof status, "%s | %s | %s | %s", ascii(rec.id).c_str(), ascii(e.method).c_str(),
-                    e.split.c_str(), e.missing ? "NO PREDICTION (missing)" : "no box (null)");
-    std::vector<std::pair<std::string, cv::Scalar>> lines;
-    const double scale = 0.5;
-    const int text_w = img.cols - 16;
-    lines.push_back({status, e.failure ? cv::Scalar(30, 30, 200) : cv::Scalar(30, 140, 30)});
-    auto add = [&](const std::string& who, const std::string& what) {
-      for (const auto& l : wrap(ascii(who + what), text_w, scale)) lines.push_back({l, cv::Scalar(20, 20, 20)});
-    };
+      std::snprintf(status, sizeof status, "%s | %s | %s | %s", id.c_str(), method.c_str(), e.split.c_str(),
+                    e.missing ? "NO PREDICTION (missing)" : "no box (null)");
+    std::vector<CaptionLine> lines;
+    lines.push_back({status, e.failure ? Colour{200, 30, 30} : Colour{30, 140, 30}});
+    auto add = [&](const std::string& who, const std::string& what) { lines.push_back({who + what, {20, 20, 20}, true}); };
     add("user: ", rec.utterance);
     const bool own_dialogue = job.prediction && std::any_of(job.prediction->rounds.begin(), job.prediction->rounds.end(),
                                                               [](const PredictedRound& r) { return !r.question.empty(); });
@@ -181,15 +141,9 @@ Result<VizSummary> write_viz(const std::vector<Record>& records, const std::vect
         add("user: ", r.answer);
       }
     }
-    lines.push_back({"green: target   red: prediction   thin: candidates", cv::Scalar(110, 110, 110)});
-    const int line_h = 20;
-    cv::Mat canvas(img.rows + 10 + line_h * static_cast<int>(lines.size()), img.cols, CV_8UC3, cv::Scalar(255, 255, 255));
-    img.copyTo(canvas(cv::Rect(0, 0, img.cols, img.rows)));
-    int y = img.rows + line_h;
-    for (const auto& [l, c] : lines) {
-      cv::putText(canvas, l, {8, y}, cv::FONT_HERSHEY_SIMPLEX, scale, c, 1, cv::LINE_AA);
-      y += line_h;
-    }
+    lines.push_back({"green: target   red: prediction   thin: candidates", {110, 110, 110}});
+    // Larger type than run --draw's, wrapped, and ASCII only (the ids and utterances are any UTF-8).
+    const cv::Mat canvas = with_caption_band(img, lines, {0.5, 20, 8, 10, true});
 
     std::string name = safe_name(e.method) + "/" + safe_name(rec.id);
     for (int k = 2; used.count(name); ++k) name = safe_name(e.method) + "/" + safe_name(rec.id) + "-" + std::to_string(k);
@@ -197,10 +151,7 @@ Result<VizSummary> write_viz(const std::vector<Record>& records, const std::vect
     e.file = name + ".png";
     std::filesystem::create_directories(o.dir / safe_name(e.method), ec);
     if (ec) return make_error("cannot create folder: " + ec.message(), (o.dir / safe_name(e.method)).string());
-    std::vector<unsigned char> bytes;
-    if (!image_codecs::imencode(".png", canvas, bytes)) return make_error("cannot encode PNG", e.file);
-    if (auto s = write_file_atomically(o.dir / e.file, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size())); !s)
-      return s.error();
+    if (auto s = write_png(canvas, o.dir / e.file); !s) return s.error();
     entries.push_back(std::move(e));
   }
 

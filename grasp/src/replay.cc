@@ -7,11 +7,10 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "imdial/formats/atomic_file.h"
-#include "imdial/formats/image_codecs.h"
+#include "imdial/formats/drawing.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
@@ -149,7 +148,8 @@ Status write_viz(const OrganizedCloud& c, const Box& box, const OgResult& r, con
     auto& px = img.at<cv::Vec3b>(static_cast<int>(i / c.width), static_cast<int>(i % c.width));
     px = {static_cast<uchar>(px[0] / 3), static_cast<uchar>(px[1] / 3), static_cast<uchar>(128 + px[2] / 2)};
   }
-  cv::rectangle(img, cv::Point(int(box.x1), int(box.y1)), cv::Point(int(box.x2), int(box.y2)), {0, 255, 0}, 2);
+  // Truncated corners, not smoothed: the pictures replay --viz has always made.
+  draw_box(img, box, {{0, 255, 0}, 2, false, BoxPixels::kTruncatedInclusive});
   if (r.localised()) {
     if (auto k = estimate_intrinsics(c)) {
       const auto pc = project(r.centroid, *k), pg = project(r.grasp_point, *k);
@@ -184,13 +184,9 @@ Status write_viz(const OrganizedCloud& c, const Box& box, const OgResult& r, con
     cv::drawMarker(top, to_px(r.centroid), {200, 120, 0}, cv::MARKER_CROSS, 12, 2);
     cv::drawMarker(top, to_px(r.grasp_point), {0, 140, 0}, cv::MARKER_TILTED_CROSS, 12, 2);
   }
-  cv::putText(top, std::string(to_string(r.failure)), {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1);
-  for (auto [name, mat] : {std::pair{stem + ".png", &img}, std::pair{stem + "-top.png", &top}}) {
-    std::vector<uchar> buf;
-    if (!image_codecs::imencode(".png", *mat, buf)) return make_error("PNG encoding failed", (dir / name).string());
-    if (auto s = write_file_atomically(dir / name, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size())); !s) return s;
-  }
-  return Status{};
+  draw_text(top, std::string(to_string(r.failure)), 8, 20, 0.5, {0, 0, 0}, /*antialiased=*/false);
+  if (auto s = write_png(img, dir / (stem + ".png")); !s) return s;
+  return write_png(top, dir / (stem + "-top.png"));
 }
 
 Status ReplayOptions::check() const {
