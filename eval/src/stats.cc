@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 
+#include "imdial/formats/hash.h"
+
 namespace imdial::eval {
 namespace {
 
@@ -152,12 +154,7 @@ void Rng::multinomial(std::int64_t n, std::span<const std::int64_t> counts, std:
 }
 
 std::uint64_t stream_seed(std::uint64_t seed, std::string_view name) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a
-  for (unsigned char c : name) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  std::uint64_t x = seed ^ h;
+  std::uint64_t x = seed ^ fnv1a_64(name);
   return splitmix64(x);
 }
 

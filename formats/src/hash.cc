@@ -79,4 +79,14 @@ Result<std::string> base64_decode(std::string_view text) {
   return out;
 }
 
+std::uint64_t fnv1a_64(std::string_view bytes, std::uint64_t basis) {
+  constexpr std::uint64_t kPrime = 0x100000001b3ULL;
+  std::uint64_t h = basis;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= kPrime;
+  }
+  return h;
+}
+
 }  // namespace imdial

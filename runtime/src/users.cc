@@ -5,15 +5,16 @@
 #include <istream>
 #include <ostream>
 
+#include "imdial/formats/hash.h"
+
 namespace imdial::runtime {
 
+// FNV's offset basis with its last decimal digit missing (14695981039346656037 written as
+// 1469598103934665603). Kept: the oracle's answers and the random strategy's draws derive from it.
+constexpr std::uint64_t kStableHashBasis = 1469598103934665603ULL;
+
 std::uint64_t stable_hash(std::string_view text, std::uint64_t seed) {
-  std::uint64_t h = 1469598103934665603ULL ^ (seed * 0x9E3779B97F4A7C15ULL);
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
+  return fnv1a_64(text, kStableHashBasis ^ (seed * 0x9E3779B97F4A7C15ULL));
 }
 
 namespace {

@@ -53,6 +53,10 @@ TEST(Rng, DeterministicAndSeedSensitive) {
   EXPECT_NE(va, vc);
   EXPECT_NE(stream_seed(7, "m|val|acc|0.5"), stream_seed(7, "m|val|acc|0.9"));
   EXPECT_EQ(stream_seed(7, "x"), stream_seed(7, "x"));
+  // Computed by the hash before it moved onto formats' fnv1a_64: bootstrap intervals depend on them.
+  EXPECT_EQ(stream_seed(7, "prograsp|val|acc|0.5"), 0x19e3a9034e53eeeeULL);
+  EXPECT_EQ(stream_seed(0, ""), 0xc3817c016ba4ff30ULL);
+  EXPECT_EQ(stream_seed(7, "x"), 0xbdc542ea21c8f8bfULL);
 }
 
 // Chi-square goodness of fit of many draws against the exact pmf (fixed seed: not flaky).

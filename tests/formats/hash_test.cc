@@ -32,5 +32,17 @@ TEST(Base64, RoundTripsAllLengthsAndBytes) {
   EXPECT_FALSE(base64_decode("a*==").ok());
 }
 
+TEST(Fnv1a, PublishedVectorsAndAnyBasis) {
+  // The FNV authors' test vectors for 64-bit FNV-1a.
+  EXPECT_EQ(fnv1a_64(""), 0xcbf29ce484222325ULL);
+  EXPECT_EQ(fnv1a_64("a"), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(fnv1a_64("foobar"), 0x85944171f73967e8ULL);
+  // Another basis: the runtime's seeds start from one (runtime/src/users.cc).
+  EXPECT_EQ(fnv1a_64("", 42), 42u);
+  EXPECT_EQ(fnv1a_64("foobar", 1469598103934665603ULL), 0x88fad7c0a8ff07f2ULL);
+  // Bytes above 0x7f count as unsigned.
+  EXPECT_EQ(fnv1a_64("\xff"), (kFnv1aOffsetBasis ^ 0xffULL) * 0x100000001b3ULL);
+}
+
 }  // namespace
 }  // namespace imdial

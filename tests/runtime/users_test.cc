@@ -47,6 +47,15 @@ TEST(Oracle, AffirmsAtIouHalfDeniesOtherwiseAndHintsTheCategory) {
   EXPECT_NE(h->find("water bottle"), std::string::npos) << *h;
 }
 
+TEST(StableHash, KeepsTheValuesSeedsWereDerivedWith) {
+  // Computed by the hash before it moved onto formats' fnv1a_64: the oracle's templates and the
+  // random strategy's draws of every recorded run depend on these.
+  EXPECT_EQ(stable_hash(""), 0x14650fb0739d0383ULL);
+  EXPECT_EQ(stable_hash("foobar"), 0x88fad7c0a8ff07f2ULL);
+  EXPECT_EQ(stable_hash("val-3#1", 7), 0xc0bd21af99b9f47fULL);
+  EXPECT_EQ(stable_hash("syn-val-3", 7), 0x7ad5c1258409c2b0ULL);
+}
+
 TEST(Oracle, SeededAndVaried) {
   const Record r = two_objects();
   auto u = make_oracle_user({});

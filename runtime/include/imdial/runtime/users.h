@@ -41,7 +41,8 @@ std::unique_ptr<User> make_dataset_user(OracleOptions options);
 // end of input is an error.
 std::unique_ptr<User> make_terminal_user(std::istream& in, std::ostream& out);
 
-// A stable 64-bit hash (FNV-1a) used to derive per-dialogue seeds.
+// The stable 64-bit hash that per-dialogue seeds derive from: FNV-1a (formats/hash.h) from a
+// basis that mixes in `seed`.
 std::uint64_t stable_hash(std::string_view text, std::uint64_t seed = 0);
 
 }  // namespace imdial::runtime
