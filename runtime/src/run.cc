@@ -1,7 +1,5 @@
 #include "imdial/runtime/run.h"
 
-#include <iostream>
-
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/imdial_io.h"
 
@@ -11,8 +9,7 @@ Status RunOptions::check() const {
   if (dataset.empty()) return make_error("a dataset is needed", "DATASET");
   if (modules.empty()) return make_error("--modules SPEC is needed (process:CMD, recorded:FILE, baseline:MODEL)", "--modules");
   if (output.empty()) return make_error("-o TRACES.jsonl is needed", "-o");
-  if (user != "oracle" && user != "dataset" && user != "terminal")
-    return make_error("unknown user '" + user + "' (oracle, dataset, terminal)", "--user");
+  if (auto s = check_user_name(user); !s) return s;
   if (!draw.empty() && id.empty()) return make_error("--draw draws one dialogue: give --id", "--draw");
   if (!(timeout_seconds > 0)) return make_error("the timeout must be positive", "--timeout");
   return dialogue.check();
@@ -32,9 +29,7 @@ Result<RunSummary> run(const RunOptions& o) {
       return e;
     }
   }
-  BackendOptions bo;
-  bo.timeout_seconds = o.timeout_seconds;
-  auto opened = open_backend(o.modules, bo);
+  auto opened = open_backend(o.modules, {.timeout_seconds = o.timeout_seconds});
   if (!opened) return opened.error();
   std::unique_ptr<ModuleBackend> backend = std::move(*opened);
   RecordingBackend* recorder = nullptr;
@@ -43,22 +38,20 @@ Result<RunSummary> run(const RunOptions& o) {
     recorder = rec.get();
     backend = std::move(rec);
   }
-  OracleOptions oo;
-  oo.hint = o.oracle_hint;
-  oo.seed = o.dialogue.seed;
-  std::unique_ptr<User> user;
-  if (o.user == "oracle") user = make_oracle_user(oo);
-  else if (o.user == "dataset") user = make_dataset_user(oo);
-  else user = make_terminal_user(o.terminal_in ? *o.terminal_in : std::cin, o.terminal_out ? *o.terminal_out : std::cout);
+  auto user = make_user({.name = o.user,
+                          .oracle = {.hint = o.oracle_hint, .seed = o.dialogue.seed},
+                          .terminal_in = o.terminal_in,
+                          .terminal_out = o.terminal_out});
+  if (!user) return user.error();
 
   const std::vector<std::pair<std::string, std::string>> extra = {
-      {"modules", o.modules}, {"user", o.user + (o.oracle_hint && o.user != "terminal" ? "+hint" : "")}};
+      {"modules", o.modules}, {"user", o.user + (o.oracle_hint && is_simulated_user(o.user) ? "+hint" : "")}};
   RunSummary summary;
   std::string out;
   std::optional<Trace> last;
   for (const Record* r : records) {
     const Scene scene = make_scene(*r, o.dataset);
-    auto trace = run_dialogue(*r, scene, *backend, user.get(), o.dialogue);
+    auto trace = run_dialogue(*r, scene, *backend, user->get(), o.dialogue);
     if (!trace) {
       (void)backend->close();
       return trace.error();

@@ -16,7 +16,7 @@ Status SweepOptions::check() const {
   if (dataset.empty()) return make_error("a dataset is needed", "DATASET");
   if (modules.empty()) return make_error("--modules SPEC is needed", "--modules");
   if (output_dir.empty()) return make_error("-o DIR is needed", "-o");
-  if (user != "oracle" && user != "dataset") return make_error("a sweep needs a simulated user (oracle, dataset)", "--user");
+  if (auto s = check_simulated_user(user, "a sweep"); !s) return s;
   if (lambdas.empty()) return make_error("no lambda values", "--lambda");
   for (double l : lambdas)
     if (!(l >= 0 && l <= 1)) return make_error("lambda values must be in [0, 1]", "--lambda");
@@ -76,18 +76,14 @@ Result<std::vector<eval::SweepRow>> sweep(const SweepOptions& o) {
   std::mutex mu;
   std::optional<Error> failure;
   auto worker = [&] {
-    BackendOptions bo;
-    bo.timeout_seconds = o.timeout_seconds;
-    auto backend = open_backend(o.modules, bo);
+    auto backend = open_backend(o.modules, {.timeout_seconds = o.timeout_seconds});
     if (!backend) {
       std::lock_guard<std::mutex> lock(mu);
       if (!failure) failure = backend.error();
       return;
     }
-    OracleOptions oo;
-    oo.hint = o.oracle_hint;
-    oo.seed = o.dialogue.seed;
-    auto user = o.user == "dataset" ? make_dataset_user(oo) : make_oracle_user(oo);
+    // check() admitted only simulated users: value() cannot throw.
+    auto user = make_user({.name = o.user, .oracle = {.hint = o.oracle_hint, .seed = o.dialogue.seed}}).value();
     for (std::size_t i; (i = next++) < grid.size();) {
       {
         std::lock_guard<std::mutex> lock(mu);

@@ -1,9 +1,9 @@
 #include "imdial/runtime/users.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
-#include <istream>
-#include <ostream>
+#include <iostream>
 
 #include "imdial/formats/hash.h"
 
@@ -91,6 +91,43 @@ class TerminalUser : public User {
 std::span<const std::string_view> oracle_affirmations() { return kAffirm; }
 std::span<const std::string_view> oracle_denials() { return kDeny; }
 std::span<const std::string_view> oracle_hinted_denials() { return kDenyHint; }
+
+// Simulated users first: simulated_user_names() is a prefix.
+constexpr std::array<std::string_view, 3> kUserNames = {"oracle", "dataset", "terminal"};
+constexpr std::size_t kSimulatedUsers = 2;
+
+std::span<const std::string_view> user_names() { return kUserNames; }
+std::span<const std::string_view> simulated_user_names() { return user_names().first(kSimulatedUsers); }
+
+namespace {
+bool is_one_of(std::span<const std::string_view> names, std::string_view name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+std::string listed(std::span<const std::string_view> names) {
+  std::string out;
+  for (std::string_view n : names) out += (out.empty() ? "" : ", ") + std::string(n);
+  return out;
+}
+}  // namespace
+
+bool is_simulated_user(std::string_view name) { return is_one_of(simulated_user_names(), name); }
+
+Status check_user_name(std::string_view name) {
+  if (is_one_of(user_names(), name)) return {};
+  return make_error("unknown user '" + std::string(name) + "' (" + listed(user_names()) + ")", "--user");
+}
+
+Status check_simulated_user(std::string_view name, std::string_view who) {
+  if (is_simulated_user(name)) return {};
+  return make_error(std::string(who) + " needs a simulated user (" + listed(simulated_user_names()) + ")", "--user");
+}
+
+Result<std::unique_ptr<User>> make_user(const UserOptions& o) {
+  if (auto s = check_user_name(o.name); !s) return s.error();
+  if (o.name == "oracle") return make_oracle_user(o.oracle);
+  if (o.name == "dataset") return make_dataset_user(o.oracle);
+  return make_terminal_user(o.terminal_in ? *o.terminal_in : std::cin, o.terminal_out ? *o.terminal_out : std::cout);
+}
 
 std::unique_ptr<User> make_oracle_user(OracleOptions options) { return std::make_unique<OracleUser>(options); }
 std::unique_ptr<User> make_dataset_user(OracleOptions options) { return std::make_unique<DatasetUser>(options); }

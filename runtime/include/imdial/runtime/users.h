@@ -41,6 +41,25 @@ std::unique_ptr<User> make_dataset_user(OracleOptions options);
 // end of input is an error.
 std::unique_ptr<User> make_terminal_user(std::istream& in, std::ostream& out);
 
+// The users by name (--user): "oracle" and "dataset" are simulated from the record, "terminal"
+// is a person.
+std::span<const std::string_view> user_names();            // oracle, dataset, terminal
+std::span<const std::string_view> simulated_user_names();  // oracle, dataset
+bool is_simulated_user(std::string_view name);
+// An error on --user unless `name` is one of user_names(): "unknown user 'x' (oracle, ...)".
+Status check_user_name(std::string_view name);
+// An error on --user unless `name` is a simulated user: "<who> needs a simulated user (oracle, dataset)".
+Status check_simulated_user(std::string_view name, std::string_view who);
+
+struct UserOptions {
+  std::string name = "oracle";          // one of user_names()
+  OracleOptions oracle;                 // oracle and dataset (the dataset user's fallback)
+  std::istream* terminal_in = nullptr;  // terminal: where answers are read (default std::cin)
+  std::ostream* terminal_out = nullptr; // terminal: where questions go (default std::cout)
+};
+// The user `options.name` names; check_user_name's error for any other name.
+Result<std::unique_ptr<User>> make_user(const UserOptions& options);
+
 // The stable 64-bit hash that per-dialogue seeds derive from: FNV-1a (formats/hash.h) from a
 // basis that mixes in `seed`.
 std::uint64_t stable_hash(std::string_view text, std::uint64_t seed = 0);
