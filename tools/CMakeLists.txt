@@ -1,9 +1,16 @@
 # The imdial binary: parses options and calls the libraries. No logic of its own.
 # Each library folder adds its cmd_*.cc here and links its library.
+
+# What every command shares (cli.h), a library of its own so that tests/tools tests it directly.
+add_library(imdial_cli STATIC cli.cc)
+target_include_directories(imdial_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(imdial_cli PRIVATE IMDIAL_DEFAULT_DATA_DIR="${IMDIAL_DATA_DIR}")
+target_link_libraries(imdial_cli PUBLIC imdial_formats CLI11::CLI11)
+
 add_executable(imdial
   main.cc
-  cli.cc
   commands.cc
+  runtime_options.cc
   cmd_convert.cc
   cmd_ingest.cc
   cmd_labelstudio.cc
@@ -23,7 +30,7 @@ add_executable(imdial
 )
 target_compile_definitions(imdial PRIVATE IMDIAL_VERSION="${PROJECT_VERSION}"
                                           IMDIAL_DEFAULT_DATA_DIR="${IMDIAL_DATA_DIR}")
-target_link_libraries(imdial PRIVATE imdial_converters imdial_formats CLI11::CLI11)
+target_link_libraries(imdial PRIVATE imdial_cli imdial_converters imdial_formats CLI11::CLI11)
 target_link_libraries(imdial PRIVATE imdial_eval)
 target_link_libraries(imdial PRIVATE imdial_runtime)
 target_link_libraries(imdial PRIVATE imdial_validators)

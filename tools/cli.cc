@@ -2,14 +2,19 @@
 
 #include <unistd.h>
 
+#include <cctype>
+#include <charconv>
+#include <cstdlib>
 #include <iostream>
+#include <stdexcept>
+
+#include "imdial/formats/json.h"
 
 namespace imdial::tools {
 
-std::unique_ptr<CLI::App> make_app(std::string_view command, std::string_view description) {
-  auto app = std::make_unique<CLI::App>(std::string(description), "imdial " + std::string(command));
-  app->set_help_flag("-h,--help", "print this help and exit");
-  return app;
+CommandApp::CommandApp(std::string_view command, std::string description)
+    : CLI::App(std::move(description), "imdial " + std::string(command)) {
+  set_help_flag("-h,--help", "print this help and exit");
 }
 
 int parse(CLI::App& app, int argc, char** argv) {
@@ -37,12 +42,90 @@ int report_errors(const std::vector<Error>& errors) {
   return exit_code(ExitCode::kInput);
 }
 
+void report_warnings(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) std::cerr << "imdial: warning: " << w << '\n';
+}
+
 void add_format_option(CLI::App& app, OutputFormat& format) {
+  const bool json_default = format == OutputFormat::kJson;
   app.add_option_function<std::string>(
          "--format", [&format](const std::string& v) { format = v == "json" ? OutputFormat::kJson : OutputFormat::kText; },
-         "output: text (default) or json")
+         choices_help("output: text (default) or json", json_default ? "json" : "text"))
       ->check(CLI::IsMember({"text", "json"}));
 }
+
+std::filesystem::path data_dir() {
+  const char* env = std::getenv("IMDIAL_DATA_DIR");
+  return env && *env ? std::filesystem::path(env) : std::filesystem::path(IMDIAL_DEFAULT_DATA_DIR);
+}
+
+std::string choices_help(std::string text, std::string_view default_name) {
+  return detail::check_marked_default(std::move(text), [&](std::string_view name) { return name == default_name; });
+}
+
+std::string choice_list(std::span<const std::string_view> names, std::string_view separator,
+                        std::string_view default_name) {
+  std::string out;
+  bool marked = false;
+  for (std::string_view name : names) {
+    if (!out.empty()) out += separator;
+    out += name;
+    if (name == default_name) {
+      out += " (default)";
+      marked = true;
+    }
+  }
+  if (!marked) throw std::logic_error("help: the default '" + std::string(default_name) + "' is not among " + out);
+  return out;
+}
+
+namespace detail {
+
+std::string fill_placeholder(std::string_view text, const std::function<std::string(int decimals)>& format) {
+  const auto open = text.find('{');
+  const auto close = open == std::string_view::npos ? open : text.find('}', open);
+  int decimals = -1;
+  bool ok = close != std::string_view::npos && text.find('{', open + 1) == std::string_view::npos;
+  if (ok && close != open + 1) {
+    // "{:.Nf}"
+    const std::string_view spec = text.substr(open + 1, close - open - 1);
+    ok = spec.size() == 4 && spec.substr(0, 2) == ":." && spec[2] >= '0' && spec[2] <= '9' && spec[3] == 'f';
+    if (ok) decimals = spec[2] - '0';
+  }
+  if (!ok) throw std::logic_error("help text '" + std::string(text) + "' needs one {} or {:.Nf} for its default");
+  return std::string(text.substr(0, open)) + format(decimals) + std::string(text.substr(close + 1));
+}
+
+std::string check_marked_default(std::string text, const std::function<bool(std::string_view)>& is_default) {
+  // The marked choice is the word just before the parenthesis that holds "default".
+  const auto at = text.find("default");
+  const auto open = at == std::string::npos ? at : text.rfind('(', at);
+  std::string_view name;
+  if (open != std::string::npos && open >= 2 && text[open - 1] == ' ' && text.find("default", at + 1) == std::string::npos &&
+      text.find(')', open) > at) {
+    std::size_t begin = open - 1;
+    auto is_name_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_'; };
+    while (begin > 0 && is_name_char(text[begin - 1])) --begin;
+    name = std::string_view(text).substr(begin, open - 1 - begin);
+  }
+  if (name.empty() || !is_default(name))
+    throw std::logic_error("help text '" + text + "' marks '" + std::string(name) + "' as the default, which it is not");
+  return text;
+}
+
+std::string format_number(double value, int decimals) {
+  if (decimals < 0) {
+    std::string out;
+    append_json_number(out, value);
+    return out;
+  }
+  char buf[64];
+  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::fixed, decimals);
+  if (ec != std::errc()) throw std::logic_error("help: cannot format a default");
+  return std::string(buf, p);
+}
+
+}  // namespace detail
 
 Progress::Progress(std::string label) : label_(std::move(label)), enabled_(::isatty(2) == 1) {}
 
@@ -61,8 +144,6 @@ void Progress::update(std::size_t done, std::size_t total) {
 
 }  // namespace imdial::tools
 
-#include <charconv>
-
 namespace imdial::tools {
 
 Result<Size> parse_size(std::string_view text) {
@@ -78,21 +159,25 @@ Result<Size> parse_size(std::string_view text) {
   return make_error("'" + std::string(text) + "' is not a size WIDTHxHEIGHT (e.g. 640x480)", "--size");
 }
 
-Result<Box> parse_box(std::string_view text) {
-  double v[4];
-  const char* p = text.data();
-  const char* end = text.data() + text.size();
+std::string format_size(Size size) { return std::to_string(size.width) + "x" + std::to_string(size.height); }
+
+std::optional<FourNumbers> split_four_numbers(std::string_view text) {
+  FourNumbers out;
+  std::size_t start = 0;
   for (int i = 0; i < 4; ++i) {
-    auto r = std::from_chars(p, end, v[i]);
-    if (r.ec != std::errc()) break;
-    p = r.ptr;
-    if (i < 3) {
-      if (p == end || *p != ',') break;
-      ++p;
-    } else if (p == end) {
-      return Box{v[0], v[1], v[2], v[3]};
-    }
+    const std::size_t comma = i < 3 ? text.find(',', start) : text.size();
+    if (comma == std::string_view::npos) return std::nullopt;
+    const std::string_view field = text.substr(start, comma - start);
+    auto r = std::from_chars(field.data(), field.data() + field.size(), out.values[i]);
+    if (r.ec != std::errc() || r.ptr != field.data() + field.size()) return std::nullopt;
+    out.tokens[i] = field;
+    start = comma + 1;
   }
+  return out;
+}
+
+Result<Box> parse_box(std::string_view text) {
+  if (auto n = split_four_numbers(text)) return Box{n->values[0], n->values[1], n->values[2], n->values[3]};
   return make_error("'" + std::string(text) + "' is not a box x1,y1,x2,y2");
 }
 

@@ -1,13 +1,20 @@
-// What every subcommand shares: parsing argv with CLI11 into one-line errors, printing errors,
-// the --format option, and progress on stderr when it is a terminal.
+// What every subcommand shares: the command line with CLI11 and one-line usage errors, help
+// texts that take defaults from the options structs, printing errors and warnings, the --format
+// option, the data folder, and progress on stderr when it is a terminal.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
+#include <array>
 #include <cstdio>
-#include <memory>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <ranges>
+#include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "imdial/formats/box.h"
@@ -15,8 +22,11 @@
 
 namespace imdial::tools {
 
-// "imdial CMD" apps with the conventions of the binary (help flag, no config files).
-std::unique_ptr<CLI::App> make_app(std::string_view command, std::string_view description);
+// "imdial CMD" with the conventions of the binary (help flag, no config files).
+class CommandApp : public CLI::App {
+ public:
+  CommandApp(std::string_view command, std::string description);
+};
 
 // Parses; on --help prints help to stdout and returns 0; on a usage error prints one line and
 // returns 2; otherwise returns -1 (carry on).
@@ -26,10 +36,51 @@ int parse(CLI::App& app, int argc, char** argv);
 int report_errors(const std::vector<Error>& errors);
 int report_error(const Error& error);
 int exit_code(ExitCode code);
+// Prints "imdial: warning: <warning>" on stderr, one line each.
+void report_warnings(const std::vector<std::string>& warnings);
 
 enum class OutputFormat { kText, kJson };
 // Adds --format text|json.
 void add_format_option(CLI::App& app, OutputFormat& format);
+
+// The shipped data (word lists, prompts, Label Studio configs): $IMDIAL_DATA_DIR when set and
+// not empty, else the source tree's data/ the binary was built with.
+std::filesystem::path data_dir();
+
+// ---- Help texts that name defaults ----------------------------------------------------------
+// A command binds its options to the members of a default-constructed options struct, so while
+// it builds its help each bound variable still holds its default. These helpers read it from
+// there: the help cannot name a default the struct does not have.
+
+// `text` with its one "{}" replaced by `value` as it is now: numbers in their shortest form
+// ("{:.2f}": fixed, 2 decimals), strings as they are, a Size as WxH, a list comma-separated.
+//   with_default("port (default {}; 0 = any free port)", opt.port)
+template <class T>
+std::string with_default(std::string_view text, const T& value);
+
+// app.add_option(name, variable, help) with `help`'s "{}" replaced by the variable's value now,
+// its default (as with_default does).
+template <class T>
+CLI::Option* add_option_with_default(CLI::App& app, std::string name, T& variable, std::string_view help);
+
+// Help that lists choices and marks the default in place: "round (default) or floor", "paper
+// (IoU > 0.5, default) or reference". Returns `text` after checking that the choice marked is
+// the default: `parse(marked)` gives `default_value` (or, for names, the marked name is
+// `default_name`). Throws std::logic_error when it is not, so any run of the command shows it.
+template <class T, class Parse>
+std::string choices_help(std::string text, const T& default_value, Parse parse);
+std::string choices_help(std::string text, std::string_view default_name);
+
+// `names` joined by `separator`, with " (default)" after `default_name`, which must be one of them.
+std::string choice_list(std::span<const std::string_view> names, std::string_view separator,
+                        std::string_view default_name);
+
+// Choices taken as text are parsed once the command line is, and only when given, so that the
+// options struct's default stays the only default: when option `name` was given, `parse(text)`
+// goes into `field`. Returns -1 to carry on, else reports the error (on `name` when it names no
+// field of its own) and returns its exit code.
+template <class T, class Parse>
+int parse_if_given(const CLI::App& app, const std::string& name, const std::string& text, Parse parse, T& field);
 
 // A line on stderr that updates in place, only when stderr is a terminal.
 class Progress {
@@ -48,7 +99,86 @@ class Progress {
 }  // namespace imdial::tools
 
 namespace imdial::tools {
-// "640x480" -> Size; "x1,y1,x2,y2" -> Box.
+// "640x480" -> Size, and back.
 Result<Size> parse_size(std::string_view text);
+std::string format_size(Size size);
+
+// "a,b,c,d": four comma-separated numbers as std::from_chars reads them (nan and inf included),
+// with the text of each; empty unless every field is exactly one number.
+struct FourNumbers {
+  std::array<std::string_view, 4> tokens;
+  std::array<double, 4> values{};
+};
+std::optional<FourNumbers> split_four_numbers(std::string_view text);
+// "x1,y1,x2,y2" -> Box (split_four_numbers).
 Result<Box> parse_box(std::string_view text);
+}  // namespace imdial::tools
+
+// ---- implementation of the templates --------------------------------------------------------
+namespace imdial::tools::detail {
+
+// `text` with its placeholder replaced by format(decimals): decimals is -1 for "{}", N for "{:.Nf}".
+std::string fill_placeholder(std::string_view text, const std::function<std::string(int decimals)>& format);
+// `text` after checking that the choice it marks "(default...)" satisfies `is_default`.
+std::string check_marked_default(std::string text, const std::function<bool(std::string_view)>& is_default);
+std::string format_number(double value, int decimals);
+
+template <class T>
+std::string default_text(const T& value, int decimals) {
+  if constexpr (std::is_same_v<T, bool>) {
+    static_assert(!std::is_same_v<T, bool>, "a flag has no default to show");
+  } else if constexpr (std::is_integral_v<T>) {
+    return std::to_string(value);
+  } else if constexpr (std::is_floating_point_v<T>) {
+    return format_number(value, decimals);
+  } else if constexpr (std::is_convertible_v<const T&, std::string_view>) {
+    return std::string(std::string_view(value));
+  } else if constexpr (std::is_same_v<T, Size>) {
+    return format_size(value);
+  } else {
+    static_assert(std::ranges::range<T>, "with_default: a number, a string, a Size or a list of them");
+    std::string out;
+    for (const auto& v : value) {
+      if (!out.empty()) out += ',';
+      out += default_text(v, decimals);
+    }
+    return out;
+  }
+}
+
+}  // namespace imdial::tools::detail
+
+namespace imdial::tools {
+
+template <class T>
+std::string with_default(std::string_view text, const T& value) {
+  return detail::fill_placeholder(text, [&](int decimals) { return detail::default_text(value, decimals); });
+}
+
+template <class T>
+CLI::Option* add_option_with_default(CLI::App& app, std::string name, T& variable, std::string_view help) {
+  return app.add_option(std::move(name), variable, with_default(help, variable));
+}
+
+template <class T, class Parse>
+std::string choices_help(std::string text, const T& default_value, Parse parse) {
+  return detail::check_marked_default(std::move(text), [&](std::string_view name) {
+    auto parsed = parse(name);
+    return parsed.ok() && *parsed == default_value;
+  });
+}
+
+template <class T, class Parse>
+int parse_if_given(const CLI::App& app, const std::string& name, const std::string& text, Parse parse, T& field) {
+  if (!app.count(name)) return -1;
+  auto parsed = parse(text);
+  if (!parsed) {
+    Error e = parsed.error();
+    if (e.field.empty()) e.field = name;
+    return report_error(e);
+  }
+  field = *parsed;
+  return -1;
+}
+
 }  // namespace imdial::tools

@@ -1,5 +1,4 @@
 // imdial annotate: the local web annotator over one IM-Dial file (annotator/README.md).
-#include <cstdlib>
 #include <iostream>
 
 #include "cli.h"
@@ -7,14 +6,6 @@
 #include "imdial/annotator/annotator.h"
 
 namespace imdial::tools {
-namespace {
-
-std::filesystem::path data_dir() {
-  const char* env = std::getenv("IMDIAL_DATA_DIR");
-  return env && *env ? std::filesystem::path(env) : std::filesystem::path(IMDIAL_DEFAULT_DATA_DIR);
-}
-
-}  // namespace
 
 int run_annotate(int argc, char** argv) {
   annotator::AnnotateOptions opt;
@@ -22,18 +13,17 @@ int run_annotate(int argc, char** argv) {
   opt.config_file = opt.data_dir / "labelstudio" / "imdial.xml";
   opt.lsf_dir = IMDIAL_ANNOTATOR_DEFAULT_LSF_DIR;
   opt.web_dir = IMDIAL_ANNOTATOR_DEFAULT_WEB_DIR;
-  auto app_ptr = make_app("annotate",
-                          "Review and correct an IM-Dial file in the browser (Label Studio Frontend). Every save is "
-                          "validated and written to DATASET atomically; stop with Ctrl-C.");
-  CLI::App& app = *app_ptr;
+  CommandApp app("annotate",
+                 "Review and correct an IM-Dial file in the browser (Label Studio Frontend). Every save is "
+                 "validated and written to DATASET atomically; stop with Ctrl-C.");
   app.add_option("dataset", opt.dataset, "the IM-Dial file to edit in place")->required();
   app.add_option("--images", opt.images_dir, "folder holding the images; nothing outside it is served")->required();
-  app.add_option("--host", opt.host, "address to bind (default 127.0.0.1; any other needs --token)");
-  app.add_option("--port", opt.port, "port (default 8080; 0 = any free port)");
+  add_option_with_default(app, "--host", opt.host, "address to bind (default {}; any other needs --token)");
+  add_option_with_default(app, "--port", opt.port, "port (default {}; 0 = any free port)");
   app.add_option("--token", opt.token, "secret the page must send with every request");
   app.add_option("--config", opt.config_file, "labeling config (default data/labelstudio/imdial.xml)");
   app.add_option("--lsf-dir", opt.lsf_dir, "the Label Studio Frontend bundle's build/static folder (default: the build tree's)");
-  app.add_option("--max-body-bytes", opt.max_body_bytes, "largest request body in bytes (default 1048576)");
+  add_option_with_default(app, "--max-body-bytes", opt.max_body_bytes, "largest request body in bytes (default {})");
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   auto st = annotator::annotate(opt, [](const std::string& url) {
     std::cout << "imdial annotate: serving at " << url << " (Ctrl-C to stop)" << std::endl;

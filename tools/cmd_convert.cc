@@ -8,34 +8,28 @@
 namespace imdial::tools {
 
 int run_convert(int argc, char** argv) {
+  const converters::ConvertOptions defaults;
   converters::ConvertOptions opt;
-  opt.from.clear();
-  opt.to.clear();
-  std::string split = "unassigned", size = "640x480";
+  std::string split, size;  // parsed when given
   OutputFormat format = OutputFormat::kText;
-  auto app_ptr = make_app("convert", "Convert a dataset between formats (" + converters::dataset_format_names() + ").");
-  CLI::App& app = *app_ptr;
+  CommandApp app("convert", "Convert a dataset between formats (" + converters::dataset_format_names() + ").");
   app.add_option("input", opt.input, "input file")->required();
   app.add_option("-o,--output", opt.output, "output file (written atomically)")->required();
-  app.add_option("--from", opt.from, "input format: " + converters::dataset_format_names() + " (default imdial)");
-  app.add_option("--to", opt.to, "output format: " + converters::dataset_format_names() + " (default imdial)");
+  add_option_with_default(app, "--from", opt.from, "input format: " + converters::dataset_format_names() + " (default {})");
+  add_option_with_default(app, "--to", opt.to, "output format: " + converters::dataset_format_names() + " (default {})");
   app.add_option("--split", split, "split for formats that carry none (prograsp): train, val, test-seen, ...");
   app.add_option("--images", opt.context.images_dir, "folder of the images named by the input (size and sha256 are read)");
-  app.add_option("--size", size, "image size assumed without --images (default 640x480)");
+  app.add_option("--size", size, with_default("image size assumed without --images (default {})", opt.context.image_size));
   add_format_option(app, format);
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
-  if (opt.from.empty()) opt.from = "imdial";
-  if (opt.to.empty()) opt.to = "imdial";
-  auto s = parse_split(split);
-  if (!s) return report_error(make_error(s.error().message, "--split"));
-  opt.context.split = *s;
-  auto sz = parse_size(size);
-  if (!sz) return report_error(sz.error());
-  opt.context.image_size = *sz;
+  if (opt.from.empty()) opt.from = defaults.from;
+  if (opt.to.empty()) opt.to = defaults.to;
+  if (int rc = parse_if_given(app, "--split", split, parse_split, opt.context.split); rc >= 0) return rc;
+  if (int rc = parse_if_given(app, "--size", size, parse_size, opt.context.image_size); rc >= 0) return rc;
 
   converters::ConvertReport report = converters::convert(opt);
   if (!report.errors.empty()) return report_errors(report.errors);
-  for (const auto& w : report.stats.warnings) std::cerr << "imdial: warning: " << w << '\n';
+  report_warnings(report.stats.warnings);
   if (format == OutputFormat::kJson) {
     JsonWriter w;
     w.begin_object().key("records").value(static_cast<std::int64_t>(report.records));

@@ -9,11 +9,10 @@ namespace imdial::tools {
 
 int run_ingest(int argc, char** argv) {
   converters::IngestOptions opt;
-  std::string annotations = "single", split = "unassigned";
+  std::string annotations, split;  // parsed when given
   bool strict = false;
   OutputFormat format = OutputFormat::kText;
-  auto app_ptr = make_app("ingest", "Ingest annotations from an annotation tool into IM-Dial.");
-  CLI::App& app = *app_ptr;
+  CommandApp app("ingest", "Ingest annotations from an annotation tool into IM-Dial.");
   app.require_subcommand(1);
   CLI::App* ls = app.add_subcommand(
       "labelstudio", "A Label Studio JSON or JSON_MIN export (converters/LABELSTUDIO.md) -> IM-Dial.");
@@ -26,22 +25,20 @@ int run_ingest(int argc, char** argv) {
                  "mapping of control names and labels to IM-Dial roles (default: data/labelstudio/imdial.mapping.json)");
   ls->add_option("--report", opt.report_file, "write every skipped task/region, warning and error here (JSON)");
   ls->add_option("--annotations", annotations,
-                 "several annotations per task: single (default: more than one is an error), latest, ground-truth, each");
+                 choices_help("several annotations per task: single (default: more than one is an error), latest, ground-truth, each",
+                              opt.annotations, converters::parse_annotation_choice));
   ls->add_flag("--use-predictions", opt.use_predictions, "treat predictions as annotations");
   ls->add_flag("--ignore-unknown", opt.ignore_unknown, "skip (and list) unknown controls and labels instead of failing");
   ls->add_flag("--round", opt.round_pixels, "round box corners to whole pixels (default: exact)");
   ls->add_flag("--strict", strict, "exit 1 when anything was skipped");
-  ls->add_option("--threads", opt.threads, "worker threads (default 0: the hardware's, at most 8); the output is the same")
+  add_option_with_default(*ls, "--threads", opt.threads, "worker threads (default {}: the hardware's, at most 8); the output is the same")
       ->check(CLI::Range(0u, 64u));
-  ls->add_option("--split", split, "split of tasks whose data has no imdial_split (default unassigned)");
+  ls->add_option("--split", split, with_default("split of tasks whose data has no imdial_split (default {})", to_string(opt.split)));
   add_format_option(*ls, format);
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
-  auto choice = converters::parse_annotation_choice(annotations);
-  if (!choice) return report_error(choice.error());
-  opt.annotations = *choice;
-  auto s = parse_split(split);
-  if (!s) return report_error(make_error(s.error().message, "--split"));
-  opt.split = *s;
+  if (int rc = parse_if_given(*ls, "--annotations", annotations, converters::parse_annotation_choice, opt.annotations); rc >= 0)
+    return rc;
+  if (int rc = parse_if_given(*ls, "--split", split, parse_split, opt.split); rc >= 0) return rc;
 
   opt.keep_records = false;  // stream to the output: memory stays flat however large the export
   converters::IngestReport report = converters::ingest_labelstudio(opt);

@@ -1,6 +1,5 @@
 // imdial labelstudio config | boxes | tasks: the labeling config, the generic rectangle layer
 // (converters::labelstudio_boxes) and tasks back out (converters::labelstudio_tasks).
-#include <cstdlib>
 #include <iostream>
 
 #include "cli.h"
@@ -9,18 +8,9 @@
 #include "imdial/formats/atomic_file.h"
 
 namespace imdial::tools {
-namespace {
-
-std::filesystem::path data_dir() {
-  const char* env = std::getenv("IMDIAL_DATA_DIR");
-  return env && *env ? std::filesystem::path(env) : std::filesystem::path(IMDIAL_DEFAULT_DATA_DIR);
-}
-
-}  // namespace
 
 int run_labelstudio(int argc, char** argv) {
-  auto app_ptr = make_app("labelstudio", "Label Studio: the IM-Dial labeling config, rectangles of any export, tasks.");
-  CLI::App& app = *app_ptr;
+  CommandApp app("labelstudio", "Label Studio: the IM-Dial labeling config, rectangles of any export, tasks.");
   app.require_subcommand(1);
 
   bool mapping = false;
@@ -59,7 +49,7 @@ int run_labelstudio(int argc, char** argv) {
     return 0;
   }
   auto report = converters::labelstudio_tasks(tasks);
-  for (const auto& w : report.warnings) std::cerr << "imdial: warning: " << w << '\n';
+  report_warnings(report.warnings);
   if (!report.errors.empty()) return report_errors(report.errors);
   std::cout << "wrote " << report.tasks << " tasks to " << tasks.output.string() << '\n';
   return 0;

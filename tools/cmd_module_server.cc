@@ -9,10 +9,9 @@ namespace imdial::tools {
 
 int run_module_server(int argc, char** argv) {
   std::string spec;
-  auto app_ptr = make_app("module-server",
-                          "Serve module backend SPEC (e.g. baseline:model.json) on stdin/stdout with the imdial module "
-                          "protocol, for `imdial run --modules process:\"imdial module-server --backend ...\"`.");
-  CLI::App& app = *app_ptr;
+  CommandApp app("module-server",
+                 "Serve module backend SPEC (e.g. baseline:model.json) on stdin/stdout with the imdial module "
+                 "protocol, for `imdial run --modules process:\"imdial module-server --backend ...\"`.");
   app.add_option("--backend", spec, "baseline:MODEL | recorded:FILE | process:CMD")->required();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   auto backend = runtime::open_backend(spec);

@@ -15,17 +15,36 @@ struct QuantArgs {
   std::string input;
   std::filesystem::path output;
   std::string size;
-  int bins = 1000;
-  std::string mode = "round";
+  Quantizer quantizer;  // --bins, --mode
+  std::string mode;     // parsed when given
   OutputFormat format = OutputFormat::kText;
 };
 
-void add_common(CLI::App& app, QuantArgs& a, bool with_mode) {
+// The command line quantize and dequantize share (--mode: quantize only). Returns -1 to carry
+// on, else the exit code. --bins is checked by the caller: dequantizing a dataset ignores it.
+int parse_quant_args(int argc, char** argv, CommandApp& app, std::string input_help, bool with_mode, QuantArgs& a) {
+  app.add_option("input", a.input, std::move(input_help))->required();
   app.add_option("-o,--output", a.output, "output dataset (dataset mode)");
   app.add_option("--size", a.size, "image size WIDTHxHEIGHT (single-box mode)");
-  app.add_option("--bins", a.bins, "number of bins (default 1000)");
-  if (with_mode) app.add_option("--mode", a.mode, "round (default) or floor (the reference VG training files)");
+  add_option_with_default(app, "--bins", a.quantizer.bins, "number of bins (default {})");
+  if (with_mode)
+    app.add_option("--mode", a.mode,
+                   choices_help("round (default) or floor (the reference VG training files)", a.quantizer.mode, parse_quant_mode));
   add_format_option(app, a.format);
+  if (int rc = parse(app, argc, argv); rc >= 0) return rc;
+  return with_mode ? parse_if_given(app, "--mode", a.mode, parse_quant_mode, a.quantizer.mode) : -1;
+}
+
+// Exit code 2 for a bad --bins, else -1.
+int check_bins(const Quantizer& q) {
+  if (auto s = q.check(); !s) return report_error(make_error(s.error().message, "--bins"));
+  return -1;
+}
+
+// The single box's image size, from --size.
+Result<Size> single_box_size(const QuantArgs& a, const char* missing) {
+  if (a.size.empty()) return make_error(missing, "--size");
+  return parse_size(a.size);
 }
 
 int dataset_mode(const QuantArgs& a, const std::function<Status(Record&)>& fn) {
@@ -49,19 +68,12 @@ int dataset_mode(const QuantArgs& a, const std::function<Status(Record&)>& fn) {
 
 int run_quantize(int argc, char** argv) {
   QuantArgs a;
-  auto app_ptr = make_app("quantize",
-                          "Quantise a box x1,y1,x2,y2 (pixels) to <bin_k> tokens, or add the quantised view "
-                          "(regions[].bins, quant) to every record of a dataset.");
-  CLI::App& app = *app_ptr;
-  app.add_option("input", a.input, "x1,y1,x2,y2, or an IM-Dial dataset file")->required();
-  add_common(app, a, true);
-  if (int rc = parse(app, argc, argv); rc >= 0) return rc;
-  Quantizer q;
-  q.bins = a.bins;
-  auto mode = parse_quant_mode(a.mode);
-  if (!mode) return report_error(make_error(mode.error().message, "--mode"));
-  q.mode = *mode;
-  if (auto s = q.check(); !s) return report_error(make_error(s.error().message, "--bins"));
+  CommandApp app("quantize",
+                 "Quantise a box x1,y1,x2,y2 (pixels) to <bin_k> tokens, or add the quantised view "
+                 "(regions[].bins, quant) to every record of a dataset.");
+  if (int rc = parse_quant_args(argc, argv, app, "x1,y1,x2,y2, or an IM-Dial dataset file", true, a); rc >= 0) return rc;
+  const Quantizer& q = a.quantizer;
+  if (int rc = check_bins(q); rc >= 0) return rc;
 
   if (std::filesystem::is_regular_file(a.input)) {
     return dataset_mode(a, [&](Record& r) {
@@ -69,37 +81,35 @@ int run_quantize(int argc, char** argv) {
       return Status{};
     });
   }
-  auto box = parse_box(a.input);
-  if (!box) return report_error(make_error("'" + a.input + "' is neither a file nor a box x1,y1,x2,y2"));
-  if (a.size.empty()) return report_error(make_error("a single box needs --size WIDTHxHEIGHT", "--size"));
-  auto size = parse_size(a.size);
+  auto parsed = parse_box(a.input);
+  if (!parsed) return report_error(make_error("'" + a.input + "' is neither a file nor a box x1,y1,x2,y2"));
+  const Box box = *parsed;
+  auto size = single_box_size(a, "a single box needs --size WIDTHxHEIGHT");
   if (!size) return report_error(size.error());
-  const auto k = q.to_bins(*box, *size);
+  const auto k = q.to_bins(box, *size);
   if (a.format == OutputFormat::kJson) {
     JsonWriter w;
-    w.begin_object().key("tokens").value(q.to_tokens(*box, *size)).key("bins").begin_array();
+    w.begin_object().key("tokens").value(q.to_tokens(box, *size)).key("bins").begin_array();
     for (int v : k) w.value(v);
     w.end_array().key("mode").value(to_string(q.mode)).key("num_bins").value(q.bins).end_object();
     std::cout << w.str() << '\n';
   } else {
-    std::cout << q.to_tokens(*box, *size) << '\n';
+    std::cout << q.to_tokens(box, *size) << '\n';
   }
   return 0;
 }
 
 int run_dequantize(int argc, char** argv) {
   QuantArgs a;
-  auto app_ptr = make_app("dequantize",
-                          "Turn \"<bin_a> <bin_b> <bin_c> <bin_d>\" (or a,b,c,d) back into a box in pixels, or "
-                          "replace every region's box of a dataset by its dequantised bins.");
-  CLI::App& app = *app_ptr;
-  app.add_option("input", a.input, "4 bin tokens, 4 comma-separated bins, or an IM-Dial dataset file")->required();
-  add_common(app, a, false);
-  if (int rc = parse(app, argc, argv); rc >= 0) return rc;
+  CommandApp app("dequantize",
+                 "Turn \"<bin_a> <bin_b> <bin_c> <bin_d>\" (or a,b,c,d) back into a box in pixels, or "
+                 "replace every region's box of a dataset by its dequantised bins.");
+  if (int rc = parse_quant_args(argc, argv, app, "4 bin tokens, 4 comma-separated bins, or an IM-Dial dataset file", false, a);
+      rc >= 0)
+    return rc;
   if (std::filesystem::is_regular_file(a.input)) return dataset_mode(a, apply_quantized_view);
-  Quantizer q;
-  q.bins = a.bins;
-  if (auto s = q.check(); !s) return report_error(make_error(s.error().message, "--bins"));
+  const Quantizer& q = a.quantizer;
+  if (int rc = check_bins(q); rc >= 0) return rc;
   std::array<int, 4> k{};
   if (auto t = parse_bin_tokens(a.input, q.bins)) {
     k = *t;
@@ -111,8 +121,7 @@ int run_dequantize(int argc, char** argv) {
   } else {
     return report_error(make_error(t.error().message + " (and '" + a.input + "' is not a file)"));
   }
-  if (a.size.empty()) return report_error(make_error("bins need --size WIDTHxHEIGHT", "--size"));
-  auto size = parse_size(a.size);
+  auto size = single_box_size(a, "bins need --size WIDTHxHEIGHT");
   if (!size) return report_error(size.error());
   const Box box = q.from_bins(k, *size);
   if (a.format == OutputFormat::kJson) {

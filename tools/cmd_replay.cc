@@ -1,21 +1,30 @@
 // imdial replay / replay-bench: the object grasping module on recorded clouds.
+#include <array>
 #include <iostream>
 
 #include "cli.h"
 #include "commands.h"
 #include "imdial/formats/json.h"
+#include "imdial/grasp/cloud.h"
 #include "imdial/grasp/replay.h"
 
 namespace imdial::tools {
 namespace {
 
 void add_og_options(CLI::App& app, grasp::OgParams& p, bool& no_cluster) {
-  app.add_option("--plane-threshold", p.table.threshold, "table RANSAC inlier distance, m (default 0.01)");
-  app.add_option("--above-table", p.above_table, "keep points this far above the table, m (default 0.01)");
-  app.add_option("--voxel", p.voxel, "voxel edge before clustering, m (default 0.004)");
-  app.add_option("--cluster-tolerance", p.cluster_tolerance, "Euclidean clustering distance, m (default 0.009)");
-  app.add_option("--max-opening", p.max_opening, "gripper maximum opening, m (default 0.10, Kinova Gen3 lite)");
+  add_option_with_default(app, "--plane-threshold", p.table.threshold, "table RANSAC inlier distance, m (default {})");
+  add_option_with_default(app, "--above-table", p.above_table, "keep points this far above the table, m (default {})");
+  add_option_with_default(app, "--voxel", p.voxel, "voxel edge before clustering, m (default {})");
+  add_option_with_default(app, "--cluster-tolerance", p.cluster_tolerance, "Euclidean clustering distance, m (default {})");
+  add_option_with_default(app, "--max-opening", p.max_opening, "gripper maximum opening, m (default {:.2f}, Kinova Gen3 lite)");
   app.add_flag("--no-cluster", no_cluster, "keep every above-table point (ablation)");
+}
+
+// Exit 1 when some episodes or clouds could not be used (each reported), else 0.
+int findings_exit(const std::vector<Error>& errors) {
+  if (errors.empty()) return 0;
+  report_errors(errors);
+  return exit_code(ExitCode::kFindings);
 }
 
 }  // namespace
@@ -23,16 +32,17 @@ void add_og_options(CLI::App& app, grasp::OgParams& p, bool& no_cluster) {
 int run_replay(int argc, char** argv) {
   grasp::ReplayOptions o;
   std::string box, intrinsics;
-  auto app_ptr = make_app("replay",
-                          "Replay the object grasping module: EPISODES (trace or prediction lines: id, box) with "
-                          "--dataset (the records' clouds) -> GRASPS.jsonl; or one --cloud X.pcd --box x1,y1,x2,y2.");
-  CLI::App& app = *app_ptr;
+  CommandApp app("replay",
+                 "Replay the object grasping module: EPISODES (trace or prediction lines: id, box) with "
+                 "--dataset (the records' clouds) -> GRASPS.jsonl; or one --cloud X.pcd --box x1,y1,x2,y2.");
   app.add_option("episodes", o.episodes, "trace / prediction JSON Lines (id, box)");
   app.add_option("--dataset", o.dataset, "IM-Dial file with the records (their cloud field)");
   app.add_option("--cloud", o.cloud, "one cloud: .pcd, or a 16-bit depth .png");
   app.add_option("--box", box, "the box x1,y1,x2,y2 (pixels) for --cloud");
-  app.add_option("--intrinsics", intrinsics, "fx,fy,cx,cy for a depth PNG (default D435 615,615,320,240)");
-  app.add_option("--depth-scale", o.depth_scale, "metres per depth unit for a depth PNG (default 0.001)");
+  const Intrinsics& d435 = grasp::kD435Intrinsics;  // what run_replay reads a depth PNG with by default
+  app.add_option("--intrinsics", intrinsics,
+                 with_default("fx,fy,cx,cy for a depth PNG (default D435 {})", std::array{d435.fx, d435.fy, d435.cx, d435.cy}));
+  add_option_with_default(app, "--depth-scale", o.depth_scale, "metres per depth unit for a depth PNG (default {})");
   app.add_option("-o,--output", o.output, "GRASPS.jsonl (default: stdout)");
   app.add_option("--viz", o.viz_dir, "write <id>.png (box + kept points) and <id>-top.png (top-down view) here");
   app.add_flag("--fill-depth", o.fill_depth, "fill depth holes in the box first (NYU colourisation, CHOLMOD)");
@@ -57,24 +67,19 @@ int run_replay(int argc, char** argv) {
   else
     std::cerr << "imdial replay: " << r->episodes << " episodes, " << r->graspable << " graspable, " << r->failed
               << " with a failure reason -> " << o.output.string() << '\n';
-  if (!r->errors.empty()) {
-    report_errors(r->errors);
-    return exit_code(ExitCode::kFindings);
-  }
-  return 0;
+  return findings_exit(r->errors);
 }
 
 int run_replay_bench(int argc, char** argv) {
   grasp::BenchOptions o;
   OutputFormat format = OutputFormat::kText;
-  auto app_ptr = make_app("replay-bench",
-                          "Compare the paper's rule (box + RANSAC + mean) with the full OG pipeline on a folder of "
-                          "labelled clouds (mOSD labels: 1-9 table, 20+ objects by tens): centroid error, kept-point "
-                          "precision and recall, success (error < --success-mm).");
-  CLI::App& app = *app_ptr;
+  CommandApp app("replay-bench",
+                 "Compare the paper's rule (box + RANSAC + mean) with the full OG pipeline on a folder of "
+                 "labelled clouds (mOSD labels: 1-9 table, 20+ objects by tens): centroid error, kept-point "
+                 "precision and recall, success (error < --success-mm).");
   app.add_option("dir", o.dir, "folder of labelled .pcd files")->required();
-  app.add_option("--success-mm", o.success_mm, "success threshold on the centroid error (default 20)");
-  app.add_option("--min-points", o.min_points, "ignore label groups with fewer valid points (default 200)");
+  add_option_with_default(app, "--success-mm", o.success_mm, "success threshold on the centroid error (default {})");
+  add_option_with_default(app, "--min-points", o.min_points, "ignore label groups with fewer valid points (default {})");
   bool no_cluster = false;
   add_og_options(app, o.og, no_cluster);
   add_format_option(app, format);
@@ -86,11 +91,7 @@ int run_replay_bench(int argc, char** argv) {
     std::cout << grasp::format_bench_json(*r) << '\n';
   else
     std::cout << grasp::format_bench_table(*r, o.success_mm);
-  if (!r->errors.empty()) {
-    report_errors(r->errors);
-    return exit_code(ExitCode::kFindings);
-  }
-  return 0;
+  return findings_exit(r->errors);
 }
 
 }  // namespace imdial::tools

@@ -1,6 +1,5 @@
 // imdial split: train / val / test-seen / test-unseen files and a manifest, grouped by image,
 // stratified by target category, deterministic for a seed (validators/split.h).
-#include <cstdlib>
 #include <iostream>
 
 #include "cli.h"
@@ -12,25 +11,23 @@ namespace imdial::tools {
 int run_split(int argc, char** argv) {
   validators::SplitOptions opt;
   OutputFormat format = OutputFormat::kText;
-  auto app_ptr = make_app("split",
-                          "Split a dataset into one file per split plus manifest.json: an image never lands in two "
-                          "splits, target categories are stratified, held-out categories form test-unseen. The same "
-                          "input and seed give byte-identical files; nothing is written when the result would not "
-                          "pass imdial validate.");
-  CLI::App& app = *app_ptr;
+  CommandApp app("split",
+                 "Split a dataset into one file per split plus manifest.json: an image never lands in two "
+                 "splits, target categories are stratified, held-out categories form test-unseen. The same "
+                 "input and seed give byte-identical files; nothing is written when the result would not "
+                 "pass imdial validate.");
   app.add_option("dataset", opt.input, "IM-Dial file")->required();
   app.add_option("-o,--output", opt.output_dir, "output folder (created)")->required();
   app.add_option("--seed", opt.seed, "seed of the assignment (a 64-bit unsigned integer)")->required();
-  app.add_option("--val", opt.val, "share of the non-held-out dialogues for val (default 0.2)");
-  app.add_option("--test-seen", opt.test_seen, "share for test-seen (default 0)");
+  add_option_with_default(app, "--val", opt.val, "share of the non-held-out dialogues for val (default {})");
+  add_option_with_default(app, "--test-seen", opt.test_seen, "share for test-seen (default {})");
   auto* file = app.add_option("--unseen-categories", opt.unseen_categories_file,
                               "file of held-out target categories, one per line ('#' comments)");
   app.add_option("--unseen-fraction", opt.unseen_fraction, "or hold out this share of the target categories, drawn with the seed")
       ->excludes(file);
   add_format_option(app, format);
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
-  const char* env = std::getenv("IMDIAL_DATA_DIR");
-  opt.data_dir = env && *env ? std::filesystem::path(env) : std::filesystem::path(IMDIAL_DEFAULT_DATA_DIR);
+  opt.data_dir = data_dir();
   auto report = validators::split_dataset(opt);
   if (!report) return report_error(report.error());
   std::cout << (format == OutputFormat::kJson ? validators::format_split_json(*report) + "\n"

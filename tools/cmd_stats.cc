@@ -10,10 +10,9 @@ namespace imdial::tools {
 int run_stats(int argc, char** argv) {
   validators::StatsOptions opt;
   OutputFormat format = OutputFormat::kText;
-  auto app_ptr = make_app("stats",
-                          "Dataset statistics: dialogues per split, target category histogram, candidates per "
-                          "dialogue, rounds, utterance length, box sizes; --plots writes them as PNG charts.");
-  CLI::App& app = *app_ptr;
+  CommandApp app("stats",
+                 "Dataset statistics: dialogues per split, target category histogram, candidates per "
+                 "dialogue, rounds, utterance length, box sizes; --plots writes them as PNG charts.");
   app.add_option("dataset", opt.inputs, "IM-Dial files")->required();
   app.add_option("--plots", opt.plots_dir, "folder for PNG charts (created)");
   add_format_option(app, format);

@@ -4,30 +4,31 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "runtime_options.h"
 #include "imdial/runtime/sweep.h"
 
 namespace imdial::tools {
 
 int run_sweep(int argc, char** argv) {
   runtime::SweepOptions o;
-  std::string lambdas = "0:1:0.1", rounds = "1,2,3", strategy = "random";
+  // The grid as text (SweepOptions holds it parsed): the paper's Figure 4 by default.
+  std::string lambdas = "0:1:0.1", rounds = "1,2,3";
+  std::string strategy;  // parsed when given
   bool no_merge = false;
-  auto app_ptr = make_app("sweep",
-                          "Run PROGrasp over a grid of lambda x T (in parallel) and write the traces, DIR/sweep.csv and "
-                          "DIR/sweep.png: Acc@tau against lambda per T, with each T's upper bound (the paper's Figure 4).");
-  CLI::App& app = *app_ptr;
+  CommandApp app("sweep",
+                 "Run PROGrasp over a grid of lambda x T (in parallel) and write the traces, DIR/sweep.csv and "
+                 "DIR/sweep.png: Acc@tau against lambda per T, with each T's upper bound (the paper's Figure 4).");
   app.add_option("dataset", o.dataset, "IM-Dial dataset (JSON Lines)")->required();
   app.add_option("--modules", o.modules, "process:CMD | recorded:FILE | baseline:MODEL.json (one backend per job)")->required();
-  app.add_option("--lambda", lambdas, "START:STOP:STEP or a list (default 0:1:0.1)");
-  app.add_option("--rounds,-T", rounds, "round counts (default 1,2,3)");
-  app.add_option("--jobs,-j", o.jobs, "parallel jobs (default 1)");
-  app.add_option("--tau", o.tau, "IoU threshold of the plotted accuracy (default 0.9)");
-  app.add_option("--user", o.user, "oracle (default) | dataset");
-  app.add_flag("--oracle-hint", o.oracle_hint, "the oracle's denials name the target's category");
-  app.add_option("--strategy", strategy, "random (default) | top | infogain");
-  app.add_option("--seed", o.dialogue.seed, "seed (default 7)");
+  add_option_with_default(app, "--lambda", lambdas, "START:STOP:STEP or a list (default {})");
+  add_option_with_default(app, "--rounds,-T", rounds, "round counts (default {})");
+  add_option_with_default(app, "--jobs,-j", o.jobs, "parallel jobs (default {})");
+  add_option_with_default(app, "--tau", o.tau, "IoU threshold of the plotted accuracy (default {})");
+  add_user_options(app, o.user, o.oracle_hint, runtime::simulated_user_names());
+  app.add_option("--strategy", strategy, choices_help("random (default) | top | infogain", o.dialogue.strategy, runtime::parse_strategy));
+  add_option_with_default(app, "--seed", o.dialogue.seed, "seed (default {})");
   app.add_flag("--no-merge", no_merge, "append every proposal (the reference)");
-  app.add_option("--timeout", o.timeout_seconds, "process backend: seconds per request (default 120)");
+  add_timeout_option(app, o.timeout_seconds);
   app.add_option("-o,--output", o.output_dir, "output folder")->required();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   auto l = runtime::parse_grid(lambdas);
@@ -39,10 +40,7 @@ int run_sweep(int argc, char** argv) {
     if (v != std::floor(v)) return report_error(make_error("round counts are integers", "--rounds"));
     o.rounds.push_back(static_cast<int>(v));
   }
-  auto s = runtime::parse_strategy(strategy);
-  if (!s) return report_error(s.error());
-  o.dialogue.strategy = *s;
-  o.dialogue.merge = !no_merge;
+  if (int rc = apply_dialogue_flags(app, strategy, no_merge, o.dialogue); rc >= 0) return rc;
   auto rows = runtime::sweep(o);
   if (!rows) return report_error(rows.error());
   std::cout << "ran " << rows->size() << " grid points; wrote " << (o.output_dir / "sweep.csv").string() << " and "

@@ -8,27 +8,26 @@
 namespace imdial::tools {
 
 int run_synth(int argc, char** argv) {
-  std::string preset = "clutter";
+  std::string preset = "clutter";  // the command's defaults: no options struct holds these two
+  double mesh_size = 0.12;
   std::vector<std::string> meshes;
   std::filesystem::path out;
-  double mesh_size = 0.12, distance = 0.7, elevation = 50, noise = 0.0042, dropout = 0.02;
-  int holes = 0;
-  std::uint64_t seed = 1;
+  grasp::SynthCamera camera;  // --distance, --elevation
+  grasp::SynthNoise noise;    // --noise, --dropout, --holes, --seed
   bool exact = false;
-  auto app_ptr = make_app("synth",
-                          "Render a synthetic tabletop scene (D435 intrinsics, noise ~ distance^2, holes) and write "
-                          "DIR/scene.pcd, color.png, depth.png and truth.json (exact object centres and boxes).");
-  CLI::App& app = *app_ptr;
+  CommandApp app("synth",
+                 "Render a synthetic tabletop scene (D435 intrinsics, noise ~ distance^2, holes) and write "
+                 "DIR/scene.pcd, color.png, depth.png and truth.json (exact object centres and boxes).");
   app.add_option("-o,--output", out, "output folder")->required();
-  app.add_option("--preset", preset, "single, clutter (default), stacked or round");
+  app.add_option("--preset", preset, choices_help("single, clutter (default), stacked or round", preset));
   app.add_option("--mesh", meshes, "mesh files (OBJ, PLY, STL, GLB, ... via assimp) placed in a row instead of a preset");
-  app.add_option("--mesh-size", mesh_size, "largest extent of each --mesh, m (default 0.12)");
-  app.add_option("--distance", distance, "camera to table centre, m (default 0.7)");
-  app.add_option("--elevation", elevation, "camera elevation above the table, degrees (default 50)");
-  app.add_option("--noise", noise, "axial sigma = NOISE * z^2 (default 0.0042)");
-  app.add_option("--dropout", dropout, "share of isolated invalid pixels (default 0.02)");
-  app.add_option("--holes", holes, "random rectangular holes (default 0)");
-  app.add_option("--seed", seed, "random seed (default 1)");
+  add_option_with_default(app, "--mesh-size", mesh_size, "largest extent of each --mesh, m (default {})");
+  add_option_with_default(app, "--distance", camera.distance, "camera to table centre, m (default {})");
+  add_option_with_default(app, "--elevation", camera.elevation_deg, "camera elevation above the table, degrees (default {})");
+  add_option_with_default(app, "--noise", noise.axial, "axial sigma = NOISE * z^2 (default {})");
+  add_option_with_default(app, "--dropout", noise.dropout, "share of isolated invalid pixels (default {})");
+  add_option_with_default(app, "--holes", noise.hole_patches, "random rectangular holes (default {})");
+  add_option_with_default(app, "--seed", noise.seed, "random seed (default {})");
   app.add_flag("--exact", exact, "no noise, no holes");
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   grasp::SynthScene scene;
@@ -50,12 +49,12 @@ int run_synth(int argc, char** argv) {
       scene.objects.push_back(std::move(o));
     }
   }
-  scene.camera.distance = distance;
-  scene.camera.elevation_deg = elevation;
-  scene.noise.axial = noise;
-  scene.noise.dropout = dropout;
-  scene.noise.hole_patches = holes;
-  scene.noise.seed = seed;
+  scene.camera.distance = camera.distance;
+  scene.camera.elevation_deg = camera.elevation_deg;
+  scene.noise.axial = noise.axial;
+  scene.noise.dropout = noise.dropout;
+  scene.noise.hole_patches = noise.hole_patches;
+  scene.noise.seed = noise.seed;
   scene.noise.enabled = !exact;
   const auto rendered = grasp::render_scene(scene);
   if (auto s = grasp::write_scene(rendered, scene.camera, out); !s) return report_error(s.error());

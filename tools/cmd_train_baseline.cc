@@ -26,21 +26,20 @@ void accuracy_json(JsonWriter& w, const runtime::BaselineAccuracy& a) {
 int run_train_baseline(int argc, char** argv) {
   runtime::TrainBaselineOptions o;
   std::filesystem::path synthetic;
-  std::uint64_t seed = 1;
-  std::size_t n_train = 400, n_val = 100;
+  std::uint64_t seed = runtime::SyntheticOptions{}.seed;
+  std::size_t n_train = 400, n_val = 100;  // write_synthetic_splits takes the counts; these are the command's
   OutputFormat format = OutputFormat::kText;
-  auto app_ptr = make_app("train-baseline",
-                          "Learn the built-in baseline VG / Q-gen / A-int (runtime/BASELINE.md) from an IM-Dial train "
-                          "split whose regions have categories; --val reports per-module accuracy on another split. "
-                          "--write-synthetic DIR instead writes a seeded synthetic train/val pair.");
-  CLI::App& app = *app_ptr;
+  CommandApp app("train-baseline",
+                 "Learn the built-in baseline VG / Q-gen / A-int (runtime/BASELINE.md) from an IM-Dial train "
+                 "split whose regions have categories; --val reports per-module accuracy on another split. "
+                 "--write-synthetic DIR instead writes a seeded synthetic train/val pair.");
   app.add_option("train", o.train, "IM-Dial train split");
   app.add_option("-o,--output", o.output, "model file (JSON)");
   app.add_option("--val", o.val, "IM-Dial split to report accuracy on");
   app.add_option("--write-synthetic", synthetic, "write DIR/train.imdial.jsonl, DIR/val.imdial.jsonl and DIR/images/");
-  app.add_option("--seed", seed, "--write-synthetic: seed (default 1)");
-  app.add_option("--train-count", n_train, "--write-synthetic: train records (default 400)");
-  app.add_option("--val-count", n_val, "--write-synthetic: val records (default 100)");
+  add_option_with_default(app, "--seed", seed, "--write-synthetic: seed (default {})");
+  add_option_with_default(app, "--train-count", n_train, "--write-synthetic: train records (default {})");
+  add_option_with_default(app, "--val-count", n_val, "--write-synthetic: val records (default {})");
   add_format_option(app, format);
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   if (!synthetic.empty()) {

@@ -1,5 +1,4 @@
 // imdial validate: the rule catalogue over one or more IM-Dial files (validators/RULES.md).
-#include <cstdlib>
 #include <iostream>
 
 #include "cli.h"
@@ -9,11 +8,6 @@
 
 namespace imdial::tools {
 namespace {
-
-std::filesystem::path data_dir() {
-  const char* env = std::getenv("IMDIAL_DATA_DIR");
-  return env && *env ? std::filesystem::path(env) : std::filesystem::path(IMDIAL_DEFAULT_DATA_DIR);
-}
 
 std::vector<std::string> split_ids(const std::string& text) {
   std::vector<std::string> ids;
@@ -51,10 +45,9 @@ int run_validate(int argc, char** argv) {
   validators::ValidateOptions opt;
   OutputFormat format = OutputFormat::kText;
   bool list = false;
-  auto app_ptr = make_app("validate",
-                          "Check IM-Dial files against the rule catalogue (validators/RULES.md); every finding is "
-                          "reported. Exit 0 clean, 1 errors (or warnings with --strict), 2 unreadable input.");
-  CLI::App& app = *app_ptr;
+  CommandApp app("validate",
+                 "Check IM-Dial files against the rule catalogue (validators/RULES.md); every finding is "
+                 "reported. Exit 0 clean, 1 errors (or warnings with --strict), 2 unreadable input.");
   app.add_option("dataset", opt.inputs, "IM-Dial files, validated together (ids and splits across files)");
   app.add_flag("--images", opt.images, "open the images: existence, sha256, size, near-duplicates across splits");
   app.add_flag("--strict", opt.strict, "warnings count: exit 1 when there are any");
@@ -62,9 +55,9 @@ int run_validate(int argc, char** argv) {
   std::string only, skip;
   app.add_option("--only", only, "run only these rules (comma-separated ids)");
   app.add_option("--skip", skip, "skip these rules (comma-separated ids)");
-  app.add_option("--min-box", opt.min_box_side, "box-too-small: minimum width and height in pixels (default 4)");
-  app.add_option("--phash-distance", opt.phash_max_distance,
-                 "split-near-duplicate: largest pHash Hamming distance of 64 bits (default 4)");
+  add_option_with_default(app, "--min-box", opt.min_box_side, "box-too-small: minimum width and height in pixels (default {})");
+  add_option_with_default(app, "--phash-distance", opt.phash_max_distance,
+                          "split-near-duplicate: largest pHash Hamming distance of 64 bits (default {})");
   app.add_flag("--list-rules", list, "print the rule catalogue and exit");
   add_format_option(app, format);
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;

@@ -4,6 +4,10 @@ target_link_libraries(test_cli PRIVATE imdial_formats)
 target_link_libraries(test_cli PRIVATE ${OpenCV_LIBS})
 target_include_directories(test_cli SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+# What the commands share (tools/cli.h), without the binary: help defaults, choices, numbers.
+imdial_test(test_tools_cli cli_helpers_test.cc)
+target_link_libraries(test_tools_cli PRIVATE imdial_cli)
+
 # Start-up stays light: every command pays for the shared libraries the binary needs. OpenCV's
 # codecs (GDAL, GDCM, ...: ~120 libraries, 0.13 s) load on first use from a module, and PCL's
 # segmentation/features/filters/io are not linked at all (grasp/src/og.cc, grasp/src/pcd.cc).

@@ -86,6 +86,30 @@ TEST(Cli, QuantizeAndDequantizeOneBox) {
   EXPECT_EQ(run_imdial({"dequantize", "--size", "640x480", "<bin_1000> <bin_1> <bin_1> <bin_1>"}).exit_code, 2);
 }
 
+// Every command builds its help, with the defaults filled in from the options structs: a help
+// text that marks a default the struct does not have stops the command (exit 3, internal error).
+TEST(Cli, EveryCommandsHelpBuildsWithItsDefaultsFilledIn) {
+  const std::string top = run_imdial({"--help"}).out;
+  const auto list = top.substr(top.find("commands:\n"));
+  std::vector<std::string> names;
+  for (const std::string& line : testing::lines_of(list))
+    if (line.rfind("  ", 0) == 0) names.push_back(line.substr(2, line.find(' ', 2) - 2));
+  ASSERT_GE(names.size(), 18u) << top;
+  for (const std::string& name : names) {
+    auto h = run_imdial({name, "--help"});
+    EXPECT_EQ(h.exit_code, 0) << name << ": " << h.err;
+    EXPECT_EQ(h.err, "") << name;
+    EXPECT_EQ(h.out.find("{}"), std::string::npos) << name << ":\n" << h.out;
+    EXPECT_EQ(h.out.find("{:"), std::string::npos) << name << ":\n" << h.out;
+  }
+  // Spot checks against the structs' defaults (runtime::DialogueOptions, grasp::OgParams).
+  auto run = run_imdial({"run", "--help"}).out;
+  EXPECT_NE(run.find("rationality lambda in [0, 1] (default 0.9)"), std::string::npos) << run;
+  EXPECT_NE(run.find("oracle (default) | dataset | terminal"), std::string::npos) << run;
+  auto replay = run_imdial({"replay", "--help"}).out;
+  EXPECT_NE(replay.find("gripper maximum opening, m (default 0.10, Kinova Gen3 lite)"), std::string::npos) << replay;
+}
+
 TEST(Cli, ConvertRoundTripsThePrograspExample) {
   testing::TempDir dir;
   auto a = run_imdial({"convert", "--from", "prograsp", kExample + "/prograsp_val.json", "--split", "val", "--images",
