@@ -1,4 +1,5 @@
 // imdial quantize / dequantize: one box or a whole dataset.
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -64,6 +65,22 @@ int dataset_mode(const QuantArgs& a, const std::function<Status(Record&)>& fn) {
   return 0;
 }
 
+// "a,b,c,d" as four bins: every field an integer in 0..bins-1. Empty when `text` is not four
+// comma-separated numbers at all.
+std::optional<Result<std::array<int, 4>>> parse_bin_list(std::string_view text, int bins) {
+  auto numbers = split_four_numbers(text);
+  if (!numbers) return std::nullopt;
+  std::array<int, 4> k{};
+  for (int i = 0; i < 4; ++i) {
+    const double v = numbers->values[i];
+    const std::string token(numbers->tokens[i]);
+    if (!(v == std::floor(v))) return make_error("bin " + token + " is not an integer");
+    if (v < 0 || v >= bins) return make_error("bin " + token + " outside 0.." + std::to_string(bins - 1));
+    k[i] = static_cast<int>(v);
+  }
+  return k;
+}
+
 }  // namespace
 
 int run_quantize(int argc, char** argv) {
@@ -81,9 +98,14 @@ int run_quantize(int argc, char** argv) {
       return Status{};
     });
   }
-  auto parsed = parse_box(a.input);
-  if (!parsed) return report_error(make_error("'" + a.input + "' is neither a file nor a box x1,y1,x2,y2"));
-  const Box box = *parsed;
+  const auto corners = split_four_numbers(a.input);
+  if (!corners) return report_error(make_error("'" + a.input + "' is neither a file nor a box x1,y1,x2,y2"));
+  // A NaN or infinite corner has no bin (and cast to int it is undefined).
+  for (int i = 0; i < 4; ++i)
+    if (!std::isfinite(corners->values[i]))
+      return report_error(make_error("coordinate " + std::string(corners->tokens[i]) + " is not a finite number"));
+  const auto& v = corners->values;
+  const Box box{v[0], v[1], v[2], v[3]};
   auto size = single_box_size(a, "a single box needs --size WIDTHxHEIGHT");
   if (!size) return report_error(size.error());
   const auto k = q.to_bins(box, *size);
@@ -113,11 +135,9 @@ int run_dequantize(int argc, char** argv) {
   std::array<int, 4> k{};
   if (auto t = parse_bin_tokens(a.input, q.bins)) {
     k = *t;
-  } else if (auto b = parse_box(a.input); b && b->x1 == static_cast<int>(b->x1)) {
-    k = {static_cast<int>(b->x1), static_cast<int>(b->y1), static_cast<int>(b->x2), static_cast<int>(b->y2)};
-    for (int v : k)
-      if (v < 0 || v >= q.bins || v != static_cast<double>(v))
-        return report_error(make_error("bin " + std::to_string(v) + " outside 0.." + std::to_string(q.bins - 1)));
+  } else if (auto list = parse_bin_list(a.input, q.bins)) {
+    if (!*list) return report_error(list->error());
+    k = **list;
   } else {
     return report_error(make_error(t.error().message + " (and '" + a.input + "' is not a file)"));
   }

@@ -86,6 +86,42 @@ TEST(Cli, QuantizeAndDequantizeOneBox) {
   EXPECT_EQ(run_imdial({"dequantize", "--size", "640x480", "<bin_1000> <bin_1> <bin_1> <bin_1>"}).exit_code, 2);
 }
 
+// Comma-separated bins are four integers in 0..bins-1; anything else is one line naming the
+// field, exit 2, and no box on stdout (2.5 used to be truncated to bin 2, with exit 0).
+TEST(Cli, DequantizeRefusesBinsThatAreNotIntegersInRange) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"1,2.5,3,4", "imdial: bin 2.5 is not an integer\n"},
+      {"1.5,2,3,4", "imdial: bin 1.5 is not an integer\n"},
+      {"1,2,3,nan", "imdial: bin nan is not an integer\n"},
+      {"1,2,3,1000", "imdial: bin 1000 outside 0..999\n"},
+      {"-1,2,3,4", "imdial: bin -1 outside 0..999\n"},
+      {"1,inf,3,4", "imdial: bin inf outside 0..999\n"},
+      {"1,2,3,99999999999", "imdial: bin 99999999999 outside 0..999\n"},
+  };
+  for (const auto& [bins, message] : cases) {
+    auto r = run_imdial({"dequantize", "--size", "640x480", bins});
+    EXPECT_EQ(r.exit_code, 2) << bins;
+    EXPECT_EQ(r.err, message) << bins;
+    EXPECT_EQ(r.out, "") << bins;
+  }
+  EXPECT_EQ(run_imdial({"dequantize", "--size", "640x480", "--bins", "10", "1,2,3,10"}).err, "imdial: bin 10 outside 0..9\n");
+  EXPECT_EQ(run_imdial({"dequantize", "--size", "640x480", "--bins", "10", "1,2,3,9"}).out,
+            "71.11111111111111,106.66666666666666,213.33333333333331,480\n");
+}
+
+// A NaN or infinite corner has no bin: it used to print <bin_-2147483648> with exit 0.
+TEST(Cli, QuantizeRefusesCornersThatAreNotFinite) {
+  for (const auto& [box, message] : std::vector<std::pair<std::string, std::string>>{
+           {"nan,1,2,3", "imdial: coordinate nan is not a finite number\n"},
+           {"1,inf,2,3", "imdial: coordinate inf is not a finite number\n"},
+           {"1,2,3,-inf", "imdial: coordinate -inf is not a finite number\n"}}) {
+    auto r = run_imdial({"quantize", "--size", "640x480", box});
+    EXPECT_EQ(r.exit_code, 2) << box;
+    EXPECT_EQ(r.err, message) << box;
+    EXPECT_EQ(r.out, "") << box;
+  }
+}
+
 // Every command builds its help, with the defaults filled in from the options structs: a help
 // text that marks a default the struct does not have stops the command (exit 3, internal error).
 TEST(Cli, EveryCommandsHelpBuildsWithItsDefaultsFilledIn) {
