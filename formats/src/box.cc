@@ -1,11 +1,11 @@
 #include "imdial/formats/box.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <numbers>
 
 #include "imdial/formats/json.h"
+#include "imdial/formats/text.h"
 
 namespace imdial {
 
@@ -51,23 +51,12 @@ std::string to_string(const Box& box) {
 }
 
 Result<Box> box_from_text(std::string_view text) {
-  double v[4];
-  const char* p = text.data();
-  const char* end = text.data() + text.size();
-  for (int i = 0; i < 4; ++i) {
-    auto r = std::from_chars(p, end, v[i]);
-    if (r.ec != std::errc()) break;
-    p = r.ptr;
-    if (i < 3) {
-      if (p == end || *p != ',') break;
-      ++p;
-    } else if (p == end) {
-      if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]) && std::isfinite(v[3])))
-        return make_error("'" + std::string(text) + "' is not a box x1,y1,x2,y2 (coordinates must be finite numbers)");
-      return Box{v[0], v[1], v[2], v[3]};
-    }
-  }
-  return make_error("'" + std::string(text) + "' is not a box x1,y1,x2,y2");
+  const auto n = split_four_numbers(text);
+  if (!n) return make_error("'" + std::string(text) + "' is not a box x1,y1,x2,y2");
+  const auto& v = n->values;
+  for (int i = 0; i < 4; ++i)
+    if (!std::isfinite(v[i])) return make_error("coordinate " + std::string(n->tokens[i]) + " is not a finite number");
+  return Box{v[0], v[1], v[2], v[3]};
 }
 
 }  // namespace imdial

@@ -1,5 +1,7 @@
 #include "imdial/formats/text.h"
 
+#include <charconv>
+
 #include <algorithm>
 #include <vector>
 
@@ -15,6 +17,21 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     std::swap(prev, cur);
   }
   return prev[b.size()];
+}
+
+std::optional<FourNumbers> split_four_numbers(std::string_view text) {
+  FourNumbers out;
+  std::size_t start = 0;
+  for (int i = 0; i < 4; ++i) {
+    const std::size_t comma = i < 3 ? text.find(',', start) : text.size();
+    if (comma == std::string_view::npos) return std::nullopt;
+    const std::string_view field = text.substr(start, comma - start);
+    auto r = std::from_chars(field.data(), field.data() + field.size(), out.values[i]);
+    if (r.ec != std::errc() || r.ptr != field.data() + field.size()) return std::nullopt;
+    out.tokens[i] = field;
+    start = comma + 1;
+  }
+  return out;
 }
 
 }  // namespace imdial

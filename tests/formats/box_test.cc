@@ -1,4 +1,5 @@
 #include "imdial/formats/box.h"
+#include "imdial/formats/text.h"
 
 #include <gtest/gtest.h>
 
@@ -45,6 +46,26 @@ TEST(Box, EncloseRotatedAboutTopLeftCornerClockwise) {
 }
 
 TEST(Box, ToStringIsShortest) { EXPECT_EQ(to_string(Box{60, 180.5, 140, 330.25}), "60,180.5,140,330.25"); }
+
+TEST(SplitFourNumbers, EveryFieldExactlyOneNumber) {
+  auto n = split_four_numbers("1,2.5,-3,1e2");
+  ASSERT_TRUE(n);
+  EXPECT_EQ(n->tokens[1], "2.5");
+  EXPECT_EQ(n->values[3], 100);
+  EXPECT_TRUE(split_four_numbers("nan,1,2,inf"));  // numbers to from_chars; the commands judge them
+  for (const char* bad : {"1,2,3", "1,2,3,4,5", "1,2,3,", ",1,2,3", "1, 2,3,4", "1,2,3,4x", "1e,2,3,4", ""})
+    EXPECT_FALSE(split_four_numbers(bad)) << bad;
+  auto b = box_from_text("10,20,30,40");
+  ASSERT_TRUE(b.ok());
+  EXPECT_EQ(*b, (Box{10, 20, 30, 40}));
+  EXPECT_EQ(box_from_text("1,2,3").error().message, "'1,2,3' is not a box x1,y1,x2,y2");
+}
+
+TEST(BoxFromText, CoordinatesMustBeFinite) {
+  EXPECT_EQ(box_from_text("nan,1,2,3").error().message, "coordinate nan is not a finite number");
+  EXPECT_FALSE(box_from_text("0,0,inf,1").ok());
+  EXPECT_EQ(to_string(*box_from_text(to_string(Box{0.5, 1, 639.25, 480}))), "0.5,1,639.25,480");
+}
 
 }  // namespace
 }  // namespace imdial

@@ -55,7 +55,8 @@ Box enclose_rotated(double x, double y, double w, double h, double degrees);
 // "x1,y1,x2,y2" (shortest round-trip numbers).
 std::string to_string(const Box& box);
 // The inverse of to_string, for boxes given on a command line: four finite numbers separated by
-// commas, nothing else. Like the JSON reader (json_read.h), it does not check the corner order.
+// commas, nothing else ("'T' is not a box x1,y1,x2,y2", "coordinate nan is not a finite
+// number"). Like the JSON reader (json_read.h), it does not check the corner order.
 Result<Box> box_from_text(std::string_view text);
 
 }  // namespace imdial

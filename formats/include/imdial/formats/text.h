@@ -1,12 +1,23 @@
 // Small text helpers shared by every layer.
 #pragma once
 
+#include <array>
 #include <cstddef>
+#include <optional>
 #include <string_view>
 
 namespace imdial {
 
 // Levenshtein distance (insertions, deletions, substitutions), for "did you mean" hints.
 std::size_t edit_distance(std::string_view a, std::string_view b);
+
+// "a,b,c,d" as given on a command line (a box, intrinsics, four bins): four comma-separated numbers
+// as std::from_chars reads them (nan and inf included: the caller judges the values), with the text
+// of each; empty unless every field is exactly one number.
+struct FourNumbers {
+  std::array<std::string_view, 4> tokens;
+  std::array<double, 4> values{};
+};
+std::optional<FourNumbers> split_four_numbers(std::string_view text);
 
 }  // namespace imdial
