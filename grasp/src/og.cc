@@ -24,6 +24,7 @@
 #endif
 
 #include "imdial/grasp/og.h"
+#include "imdial/formats/union_find.h"
 
 namespace imdial::grasp {
 namespace {
@@ -280,22 +281,14 @@ Selection segment_and_select(const OrganizedCloud& cloud, const PixelRect& rect,
   // Links: grid neighbours with centres within cluster_tolerance. Clusters are formed from the
   // box's voxels off the creases; the crease and ring voxels are reached afterwards by growth.
   const double tol2 = prm.cluster_tolerance * prm.cluster_tolerance;
-  std::vector<std::uint32_t> parent(nv);
-  std::iota(parent.begin(), parent.end(), 0u);
-  auto find = [&](std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  UnionFind clusters(nv);
   std::vector<std::uint32_t> deg(nv + 1, 0), adj;  // adjacency of the links (CSR)
   std::vector<std::pair<std::uint32_t, std::uint32_t>> links;
   links.reserve(pairs.size());
   for (const auto& [a, b] : pairs) {
     if ((centre[a] - centre[b]).squaredNorm() > tol2) continue;
     links.emplace_back(a, b);
-    if (n_in[a] > 0 && n_in[b] > 0 && !crease[a] && !crease[b]) {
-      const auto x = find(a), y = find(b);
-      if (x != y) parent[x] = y;
-    }
+    if (n_in[a] > 0 && n_in[b] > 0 && !crease[a] && !crease[b]) clusters.unite(a, b);
     ++deg[a + 1], ++deg[b + 1];
   }
   for (std::size_t k = 0; k < nv; ++k) deg[k + 1] += deg[k];
@@ -310,7 +303,7 @@ Selection segment_and_select(const OrganizedCloud& cloud, const PixelRect& rect,
   std::vector<int> box_voxels;
   for (std::size_t k = 0; k < nv; ++k) {
     if (n_in[k] == 0 || crease[k]) continue;
-    const auto root = find(static_cast<std::uint32_t>(k));
+    const auto root = clusters.find(static_cast<std::uint32_t>(k));
     if (root_cluster[root] < 0) {
       root_cluster[root] = static_cast<int>(box_voxels.size());
       box_voxels.push_back(0);

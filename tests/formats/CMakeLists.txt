@@ -6,5 +6,6 @@ imdial_test(test_formats
   atomic_file_test.cc
   hash_test.cc
   lines_test.cc
+  union_find_test.cc
 )
 target_link_libraries(test_formats PRIVATE imdial_formats)
