@@ -316,9 +316,9 @@ bool ExportReport::has_omissions() const {
 namespace {
 
 // Base64 of image files by path, least recently used first out, within a byte budget.
-class ImageCache {
+class Base64ImageCache {
  public:
-  explicit ImageCache(std::size_t budget) : budget_(budget) {}
+  explicit Base64ImageCache(std::size_t budget) : budget_(budget) {}
 
   struct Entry {
     std::shared_ptr<const std::string> base64;
@@ -571,7 +571,7 @@ ExportReport export_dataset(const ExportOptions& o) {
     report.errors.push_back(s.error());
     return report;
   }
-  ImageCache images(o.image_cache_bytes);
+  Base64ImageCache images(o.image_cache_bytes);
   // Unique ids are not checked here: that needs memory per record (imdial validate checks them).
   ReadOptions read_options;
   read_options.check_unique_ids = false;
