@@ -3,9 +3,13 @@
 add_library(imdial_converters
   src/dataset_formats.cc
   src/prograsp_json.cc
+  src/labelstudio_assemble.cc
   src/labelstudio_boxes.cc
+  src/labelstudio_images.cc
   src/labelstudio_ingest.cc
+  src/labelstudio_ingest_task.cc
   src/labelstudio_mapping.cc
+  src/labelstudio_reader.cc
   src/labelstudio_stream.cc
   src/labelstudio_tasks.cc
   src/export.cc

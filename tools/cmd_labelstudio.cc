@@ -28,9 +28,11 @@ int run_labelstudio(int argc, char** argv) {
   config->add_flag("--mapping", mapping, "print the default mapping file instead");
 
   converters::BoxesOptions boxes;
-  CLI::App* bx = app.add_subcommand("boxes", "every rectangle of any Label Studio image export, in pixels (JSON lines)");
+  CLI::App* bx = app.add_subcommand("boxes", "every rectangle of any Label Studio image export, in pixels (JSON lines); "
+                                             "cancelled annotations are skipped, as ingest skips them");
   bx->add_option("export", boxes.input, "the JSON or JSON_MIN export")->required();
   bx->add_flag("--predictions", boxes.include_predictions, "include predictions");
+  bx->add_flag("--include-cancelled", boxes.include_cancelled, "include cancelled annotations (was_cancelled)");
 
   converters::TasksOptions tasks;
   CLI::App* tk = app.add_subcommand("tasks", "an IM-Dial dataset -> a Label Studio import file (dialogues as predictions)");

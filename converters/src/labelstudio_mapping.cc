@@ -1,9 +1,11 @@
 // The mapping file: control names and labels of a Label Studio project -> IM-Dial roles.
+#include "imdial/converters/labelstudio.h"
+
 #include <algorithm>
 #include <charconv>
 
 #include "imdial/formats/atomic_file.h"
-#include "labelstudio_internal.h"
+#include "imdial/formats/json_read.h"
 
 namespace imdial::converters {
 namespace {

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "labelstudio_internal.h"
+#include "labelstudio_stream.h"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -307,24 +307,6 @@ Status for_each_task_chunk_in_file(const std::filesystem::path& path, const Task
   }
   if (bytes) *bytes = base + have;
   return {};
-}
-
-namespace {
-TaskChunkFn each_task(const TaskFn& fn) {
-  return [&fn](TaskChunk& chunk) {
-    for (const TaskText& t : chunk.tasks)
-      if (!fn(t)) return false;
-    return true;
-  };
-}
-}  // namespace
-
-Status for_each_task_in_file(const std::filesystem::path& path, const TaskFn& fn, std::uint64_t* bytes) {
-  return for_each_task_chunk_in_file(path, each_task(fn), bytes);
-}
-
-Status for_each_task_in_text(std::string_view text, std::string_view file_name, const TaskFn& fn) {
-  return for_each_task_chunk_in_text(text, file_name, each_task(fn));
 }
 
 Result<simdjson::dom::element> TaskParser::parse(const TaskText& task, std::string_view file_name) {

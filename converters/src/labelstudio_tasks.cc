@@ -1,13 +1,15 @@
 // Back to Label Studio: each IM-Dial record becomes one import task whose prediction holds the
 // dialogue in the imdial.xml schema (stage boxes in percent, texts, per-region categories, and
 // "same_object" relations tying each redrawn stage box to its region's first box).
+#include "imdial/converters/labelstudio.h"
+
 #include <algorithm>
 #include <cstdio>
 
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
-#include "labelstudio_internal.h"
+#include "imdial/formats/json_read.h"
 
 namespace imdial::converters {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "../../converters/src/labelstudio_internal.h"
+#include "../../converters/src/labelstudio_stream.h"
 #include "support/test_support.h"
 
 namespace imdial::converters::ls {

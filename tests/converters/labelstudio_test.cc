@@ -646,6 +646,19 @@ TEST(LabelStudioIngest, ImageChecksAtCommitKeepFileOrder) {
   }
 }
 
+// A task that cannot be parsed stops the ingest; a structural error after it is not reached,
+// whatever the thread count (the reading may have got there first on other threads).
+TEST(LabelStudioIngest, NothingIsReportedAfterTheStopWhateverTheThreads) {
+  const std::string text = R"([{"id": 1, "data": {"image": "a.png"}, "annotations": [tru]}, x])";
+  for (unsigned threads : {1u, 2u, 5u}) {
+    IngestOptions o = options_for("mem.json");
+    o.threads = threads;
+    IngestReport r = ingest_labelstudio_text(text, "mem.json", o);
+    ASSERT_EQ(r.errors.size(), 1u) << threads << " threads: " << r.errors.back().str();
+    EXPECT_EQ(r.errors[0].field, "task 0");
+  }
+}
+
 TEST(LabelStudioIngest, RoundingIsOptIn) {
   const std::string text = task_with(rect("t", "R0_target", R"("x":27.08333333333334,"y":10.1,"width":10,"height":10)") + "," + kUtt);
   IngestOptions o = options_for("mem.json");
@@ -746,6 +759,93 @@ TEST(LabelStudioBoxes, OurFixturesJsonMinAndPredictions) {
                        0),
             0u)
       << line;
+}
+
+// Cancelled annotations: skipped by boxes as by the ingest (one reader exposes was_cancelled),
+// listed with include_cancelled.
+TEST(LabelStudioBoxes, CancelledAnnotationsAreSkippedAsTheIngestSkipsThem) {
+  const std::string text = R"([{"id": 50, "data": {"image": "kitchen_0001.png"}, "annotations": [)"
+                           R"({"id": 1, "was_cancelled": true, "result": [)" + rect("c", "R0_target", kGeom) + "]}," +
+                           R"({"id": 2, "result": [)" + rect("k", "R0_target", kGeom) + "," + kUtt + "]}]}]";
+  std::vector<std::string> listed;
+  BoxesOptions o;
+  o.input = "mem.json";
+  auto collect = [&](const LabelStudioRect& r) { listed.push_back(r.annotation + "/" + r.region); };
+  BoxesReport skipped = labelstudio_boxes_text(text, "mem.json", o, collect);
+  ASSERT_TRUE(skipped.errors.empty()) << skipped.errors[0].str();
+  EXPECT_EQ(listed, (std::vector<std::string>{"2/k"}));
+  IngestReport ingest = ingest_labelstudio_text(text, "mem.json", options_for("mem.json"));
+  ASSERT_EQ(ingest.records, 1u);
+  EXPECT_EQ(ingest.skipped.at(0).reason, "cancelled annotation (was_cancelled)");
+  listed.clear();
+  o.include_cancelled = true;
+  BoxesReport all = labelstudio_boxes_text(text, "mem.json", o, collect);
+  EXPECT_EQ(listed, (std::vector<std::string>{"1/c", "2/k"}));
+  EXPECT_EQ(all.rects, 2u);
+  TempDir tmp;
+  spit(tmp / "c.json", text);
+  auto cli = imdial::testing::run_imdial({"labelstudio", "boxes", (tmp / "c.json").string()});
+  EXPECT_EQ(imdial::testing::lines_of(cli.out).size(), 1u) << cli.out;
+  auto cli_all = imdial::testing::run_imdial({"labelstudio", "boxes", (tmp / "c.json").string(), "--include-cancelled"});
+  EXPECT_EQ(imdial::testing::lines_of(cli_all.out).size(), 2u) << cli_all.out;
+  EXPECT_EQ(cli_all.exit_code, 0) << cli_all.err;
+}
+
+// boxes reads a task through the ingest's reader: a malformed annotation is the same error.
+TEST(LabelStudioBoxes, MalformedTasksAreReportedAsTheIngestReportsThem) {
+  for (const std::string& results : {rect("t", "R0_target", R"("x":"10","y":10,"width":20,"height":20)"),
+                                     std::string(R"("not an object")")}) {
+    const std::string text = task_with(results);
+    IngestReport ingest = ingest_labelstudio_text(text, "mem.json", options_for("mem.json"));
+    ASSERT_EQ(ingest.errors.size(), 1u);
+    BoxesOptions o;
+    o.input = "mem.json";
+    BoxesReport boxes = labelstudio_boxes_text(text, "mem.json", o, [](const LabelStudioRect&) {});
+    ASSERT_EQ(boxes.errors.size(), 1u);
+    EXPECT_EQ(boxes.errors[0].str(), ingest.errors[0].str());
+  }
+}
+
+// Chunks of tasks are read on worker threads and listed in file order: the rectangles, the counts
+// and the first error do not depend on the thread count, and a structural error after the first
+// error is not reached (as in a sequential run).
+TEST(LabelStudioBoxes, ThreadCountChangesNothing) {
+  const std::string note(3000, 'n');
+  std::string text = "[";
+  for (int i = 0; i < 4000; ++i) {
+    if (i) text += ",\n";
+    std::string results = rect("t" + std::to_string(i), "R0_target", i % 7 ? kGeom : R"("x":30,"y":10,"width":-20,"height":20)");
+    if (i % 5 == 0) results += R"(,{"id":"p","type":"polygonlabels","from_name":"box","to_name":"scene","value":{"points":[]}})";
+    if (i == 3100) results = rect("t", "R0_target", R"("x":"10","y":10,"width":20,"height":20)");
+    text += R"({"id": )" + std::to_string(i) + R"(, "data": {"note": ")" + note + R"("}, "annotations": [{"id": 1, "result": [)" +
+            results + "]}]}";
+  }
+  text += "] garbage";
+  ASSERT_GT(text.size(), std::size_t{8} << 20);  // three chunks or more
+  std::vector<std::string> want;
+  BoxesReport want_report;
+  for (unsigned threads : {1u, 2u, 5u}) {
+    BoxesOptions o;
+    o.input = "big.json";
+    o.threads = threads;
+    std::vector<std::string> lines;
+    BoxesReport r = labelstudio_boxes_text(text, "big.json", o, [&](const LabelStudioRect& x) {
+      lines.push_back(format_labelstudio_rect(x));
+    });
+    ASSERT_EQ(r.errors.size(), 1u) << threads << " threads: " << r.errors.back().str();
+    EXPECT_NE(r.errors[0].str().find("task 3100: annotation 1: result[0].value.x: expected a number"), std::string::npos)
+        << r.errors[0].str();
+    EXPECT_EQ(r.tasks, 3101u);
+    EXPECT_EQ(lines.size(), 3100u);
+    EXPECT_EQ(r.other_regions.at("polygonlabels"), 620u);
+    if (threads == 1) {
+      want = lines;
+      want_report = r;
+      continue;
+    }
+    EXPECT_EQ(lines, want) << threads << " threads";
+    EXPECT_EQ(r.errors[0].str(), want_report.errors[0].str());
+  }
 }
 
 // ------------------------------------------------------------------ tasks back out, round trip

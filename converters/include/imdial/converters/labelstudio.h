@@ -169,6 +169,10 @@ struct LabelStudioRect {
 struct BoxesOptions {
   std::filesystem::path input;
   bool include_predictions = false;
+  // Cancelled annotations (was_cancelled) are skipped, as the ingest skips them; true lists them too.
+  bool include_cancelled = false;
+  // Worker threads reading the export (0 = the hardware's, at most 8); the listing is the same.
+  unsigned threads = 0;
   Status check() const;
 };
 
@@ -179,7 +183,8 @@ struct BoxesReport {
   std::vector<Error> errors;
 };
 
-// Calls `fn` for every rectangle, in file order.
+// Calls `fn` for every rectangle, in file order. The export is read by the ingest's reader, so a
+// malformed task is reported in the ingest's words; the listing stops at the first error.
 BoxesReport labelstudio_boxes(const BoxesOptions& options, const std::function<void(const LabelStudioRect&)>& fn);
 BoxesReport labelstudio_boxes_text(std::string_view text, std::string_view file_name, const BoxesOptions& options,
                                    const std::function<void(const LabelStudioRect&)>& fn);
