@@ -235,12 +235,7 @@ class LabelStudioReader::Results {
   // JSON: the mapping's controls.
   bool mapped() {
     const LabelStudioMapping& map = *r_.map_;
-    std::size_t k = 0;
-    for (element e : array(ann_.result.get_array().value_unsafe())) {
-      const std::size_t i = k++;
-      auto path = [&] { return where_ + ": result[" + std::to_string(i) + "]"; };
-      if (!e.is_object()) return error(path(), "expected an object, got " + type_of(e));
-      const ResultKeys keys(object(e.get_object().value_unsafe()));
+    return each_result([&](std::size_t i, const ResultKeys& keys, const auto& path) {
       using K = ResultKeys::Key;
       const std::string_view type = keys.string_or_empty(K::kType);
       std::string_view from_name, id = keys.string_or_empty(K::kId);
@@ -262,11 +257,11 @@ class LabelStudioReader::Results {
             if (!r_.ignore_unknown_)
               return error(it.path() + ".labels", "relation label '" + (l.empty() ? "" : l[0]) +
                                                       "' is not a link in the mapping (link_relations); see --ignore-unknown");
-            continue;
+            return true;
           }
         }
         items_.push_back(std::move(it));
-        continue;
+        return true;
       }
       if (!keys.string(K::kFromName, from_name)) return error(path() + ".from_name", "missing");
       element value;
@@ -302,7 +297,7 @@ class LabelStudioReader::Results {
         } else {
           items_.push_back(std::move(it));
         }
-        continue;
+        return true;
       }
       if (const TextRole* role = map.text_role_of(from_name)) {
         Item it = at(Item::Kind::kText, i);
@@ -312,7 +307,7 @@ class LabelStudioReader::Results {
           return error(it.path() + ".value.text", "missing (" + std::string(from_name) + " is a TextArea in the mapping)");
         if (!strings_of(text, it.text, [&] { return it.path() + ".value.text"; })) return false;
         items_.push_back(std::move(it));
-        continue;
+        return true;
       }
       if (!map.category_control.empty() && from_name == map.category_control) {
         Item it = at(Item::Kind::kCategory, i);
@@ -323,18 +318,17 @@ class LabelStudioReader::Results {
         if (!strings_of(text, it.text, [&] { return it.path() + ".value"; })) return false;
         if (id.empty()) return error(it.path() + ".id", "a category must belong to a region (perRegion, same id as its box)");
         items_.push_back(std::move(it));
-        continue;
+        return true;
       }
-      if (std::find(map.ignore.begin(), map.ignore.end(), from_name) != map.ignore.end()) continue;
+      if (std::find(map.ignore.begin(), map.ignore.end(), from_name) != map.ignore.end()) return true;
       if (r_.ignore_unknown_) {
         found_.skipped.push_back({*task_.id, ann_.meta.id, std::string(id),
                                   "unknown control '" + std::string(from_name) + "' (" + std::string(type) + ")"});
-        continue;
+        return true;
       }
       return error(path() + ".from_name", "unknown control '" + std::string(from_name) + "' (type " + std::string(type) +
                                               ") not in the mapping; see --mapping or --ignore-unknown");
-    }
-    return true;
+    });
   }
 
   // JSON_MIN: one flat record per annotation; single values are bare strings, no region ids.
@@ -403,25 +397,20 @@ class LabelStudioReader::Results {
 
   // JSON: every rectangle, whatever its control.
   bool rectangles() {
-    std::size_t k = 0;
-    for (element e : array(ann_.result.get_array().value_unsafe())) {
-      const std::size_t i = k++;
-      auto path = [&] { return where_ + ": result[" + std::to_string(i) + "]"; };
-      if (!e.is_object()) return error(path(), "expected an object, got " + type_of(e));
-      const ResultKeys keys(object(e.get_object().value_unsafe()));
+    return each_result([&](std::size_t i, const ResultKeys& keys, const auto& path) {
       using K = ResultKeys::Key;
       const std::string_view type = keys.string_or_empty(K::kType);
       if (!is_rect_type(type) && type != "labels") {
         if (is_region_type(type)) ++found_.other_regions[std::string(type)];
-        continue;
+        return true;
       }
       element value;
       if (!keys.get(K::kValue, value) || !value.is_object()) return error(path() + ".value", "missing or not an object");
       Item it = box_at(i, keys.string_or_empty(K::kId), keys.string_or_empty(K::kFromName));
       if (!box(keys, value, type, it)) return false;
       items_.push_back(std::move(it));
-    }
-    return true;
+      return true;
+    });
   }
 
   // JSON_MIN: the rectangles of every key holding a list of them.
@@ -442,6 +431,20 @@ class LabelStudioReader::Results {
   }
 
  private:
+  // fn(index, keys, path) for each result of a JSON annotation, in order, while it returns true;
+  // a result that is not an object is an error.
+  template <class Fn>
+  bool each_result(const Fn& fn) {
+    std::size_t k = 0;
+    for (element e : array(ann_.result.get_array().value_unsafe())) {
+      const std::size_t i = k++;
+      auto path = [&] { return where_ + ": result[" + std::to_string(i) + "]"; };
+      if (!e.is_object()) return error(path(), "expected an object, got " + type_of(e));
+      if (!fn(i, ResultKeys(object(e.get_object().value_unsafe())), path)) return false;
+    }
+    return true;
+  }
+
   bool error(std::string field, std::string message) {
     Error e = make_error(std::move(message), std::move(field));
     e.file = r_.file_;

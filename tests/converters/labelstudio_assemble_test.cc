@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 namespace imdial::converters::ls {
 namespace {
@@ -68,6 +70,13 @@ struct Dialogue {
     it.text = {std::move(name)};
     return *this;
   }
+  // JSON_MIN: a category with the geometry of its box instead of a region id.
+  Dialogue& category_at(std::array<double, 4> geometry, std::string name) {
+    Item& it = add(Item::Kind::kCategory);
+    it.text = {std::move(name)};
+    it.category_geometry = geometry;
+    return *this;
+  }
   Dialogue& link(std::string from, std::string to) {
     Item& it = add(Item::Kind::kLink);
     it.from = std::move(from);
@@ -97,30 +106,52 @@ Dialogue complete() {
   return d;
 }
 
+// The kinds of the warnings, in order.
 std::vector<std::string> kinds(const AssembledDialogue& a) {
   std::vector<std::string> k;
   for (const Warning& w : a.warnings) k.push_back(w.kind);
   return k;
 }
 
-void expect_box(const Box& b, double x1, double y1, double x2, double y2) {
-  EXPECT_NEAR(b.x1, x1, 1e-9);
-  EXPECT_NEAR(b.y1, y1, 1e-9);
-  EXPECT_NEAR(b.x2, x2, 1e-9);
-  EXPECT_NEAR(b.y2, y2, 1e-9);
+// The regions' categories, in order.
+std::vector<std::string> categories(const Record& r) {
+  std::vector<std::string> c;
+  for (const Region& g : r.regions) c.push_back(g.category);
+  return c;
+}
+
+// A record came out; otherwise what did.
+::testing::AssertionResult made(const AssembledDialogue& a) {
+  if (a.record) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "no record: " << (a.error ? a.error->str() : "skipped: " + a.skip);
+}
+
+// An error with exactly this field path and message.
+::testing::AssertionResult rejected(const AssembledDialogue& a, std::string_view field, std::string_view message) {
+  if (!a.error) return ::testing::AssertionFailure() << "not rejected" << (a.record ? "" : ": skipped: " + a.skip);
+  if (a.error->field != field || a.error->message != message) return ::testing::AssertionFailure() << a.error->str();
+  return ::testing::AssertionSuccess();
+}
+
+// Each corner within 1e-9 px.
+::testing::AssertionResult corners(const Box& b, std::array<double, 4> want) {
+  const std::array<double, 4> got{b.x1, b.y1, b.x2, b.y2};
+  for (std::size_t i = 0; i < 4; ++i)
+    if (std::abs(got[i] - want[i]) > 1e-9) return ::testing::AssertionFailure() << to_string(b);
+  return ::testing::AssertionSuccess();
 }
 
 // "Assembling one dialogue", steps 1-5: regions in order of their first box, redrawn stage boxes
 // matched by IoU, texts by role, id and source.
 TEST(LabelStudioAssemble, CompleteDialogue) {
   AssembledDialogue a = complete().assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
+  ASSERT_TRUE(made(a));
   const Record& r = *a.record;
   EXPECT_EQ(r.id, "ls-7");
   EXPECT_EQ(r.split, Split::kUnassigned);
   ASSERT_EQ(r.regions.size(), 2u);
-  expect_box(r.regions[0].box, 64, 48, 192, 144);
-  expect_box(r.regions[1].box, 320, 240, 448, 336);
+  EXPECT_TRUE(corners(r.regions[0].box, {64, 48, 192, 144}));
+  EXPECT_TRUE(corners(r.regions[1].box, {320, 240, 448, 336}));
   EXPECT_EQ(r.candidates, (std::vector<int>{0, 1}));
   EXPECT_EQ(r.target, 0);
   EXPECT_EQ(r.utterance, "I am thirsty");
@@ -149,9 +180,9 @@ TEST(LabelStudioAssemble, ResultsSharingARegionIdAreOneBoxWithTheUnionOfTheirRol
   d.labels_of("t", {"R1"}).box("t", {"R0_target"}, 10, 10, 20, 20).box("b", {"R0", "Q1"}, 50, 50, 20, 20);
   d.utterance("u").question(1, "q?").answer(1, "a");
   AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
+  ASSERT_TRUE(made(a));
   ASSERT_EQ(a.record->regions.size(), 2u);
-  expect_box(a.record->regions[0].box, 64, 48, 192, 144);  // the geometry of the later rectangle item
+  EXPECT_TRUE(corners(a.record->regions[0].box, {64, 48, 192, 144}));  // the geometry of the later rectangle item
   EXPECT_EQ(a.record->target, 0);
   EXPECT_EQ(a.record->rounds.at(0).candidates, (std::vector<int>{0}));  // R1 from the labels item
   EXPECT_EQ(a.record->rounds.at(0).ask, 1);
@@ -163,9 +194,9 @@ TEST(LabelStudioAssemble, LinksAreAuthoritativeWhenThereAreAny) {
   Dialogue d = complete();
   d.link("q", "b");  // r (R1 over t) is not linked: its own region
   AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
+  ASSERT_TRUE(made(a));
   ASSERT_EQ(a.record->regions.size(), 3u);
-  expect_box(a.record->regions[2].box, 10.2 * 6.4, 10.1 * 4.8, 30.2 * 6.4, 30.1 * 4.8);
+  EXPECT_TRUE(corners(a.record->regions[2].box, {10.2 * 6.4, 10.1 * 4.8, 30.2 * 6.4, 30.1 * 4.8}));
   EXPECT_EQ(a.record->rounds.at(0).ask, 1);
   EXPECT_EQ(a.record->rounds.at(0).candidates, (std::vector<int>{2}));
 }
@@ -173,18 +204,12 @@ TEST(LabelStudioAssemble, LinksAreAuthoritativeWhenThereAreAny) {
 // Step 3: regions come in the order of their first box; a region's box is its R_0/target box's
 // geometry even when a redrawn stage box of it comes first.
 TEST(LabelStudioAssemble, RegionOrderAndGeometryFollowTheFirstBoxAndTheR0Box) {
-  Dialogue d;
-  d.box("q", {"Q1"}, 50.5, 50, 20, 20)
-      .box("t", {"R0_target"}, 10, 10, 20, 20)
-      .box("b", {"R0"}, 50, 50, 20, 20)
-      .box("r", {"R1"}, 10.2, 10.1, 20, 20)
-      .utterance("u")
-      .question(1, "q?")
-      .answer(1, "a");
+  Dialogue d = complete();
+  std::rotate(d.items.begin(), d.items.begin() + 2, d.items.begin() + 3);  // q (Q1 over b) first
   AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
+  ASSERT_TRUE(made(a));
   ASSERT_EQ(a.record->regions.size(), 2u);
-  expect_box(a.record->regions[0].box, 320, 240, 448, 336);  // b's region (q came first), b's geometry
+  EXPECT_TRUE(corners(a.record->regions[0].box, {320, 240, 448, 336}));  // b's region (q came first), b's geometry
   EXPECT_EQ(a.record->target, 1);
   EXPECT_EQ(a.record->candidates, (std::vector<int>{0, 1}));
   EXPECT_EQ(a.record->rounds.at(0).ask, 0);
@@ -196,12 +221,11 @@ TEST(LabelStudioAssemble, UnknownLabelsAreRejectedOrSkippedAndListed) {
   Dialogue d = complete();
   d.box("x", {"R2"}, 80, 10, 10, 10).box("y", {}, 80, 30, 10, 10);
   AssembledDialogue strict = d.assemble();
-  ASSERT_TRUE(strict.error);
-  EXPECT_EQ(strict.error->field, "task 7: annotation 3: result[7].value.rectanglelabels");
-  EXPECT_EQ(strict.error->message, "unknown label 'R2' (not in the mapping); see --mapping or --ignore-unknown");
+  EXPECT_TRUE(rejected(strict, "task 7: annotation 3: result[7].value.rectanglelabels",
+                       "unknown label 'R2' (not in the mapping); see --mapping or --ignore-unknown"));
   d.options.ignore_unknown = true;
   AssembledDialogue loose = d.assemble();
-  ASSERT_TRUE(loose.record) << (loose.error ? loose.error->str() : loose.skip);
+  ASSERT_TRUE(made(loose));
   EXPECT_EQ(loose.record->regions.size(), 2u);
   ASSERT_EQ(loose.skipped.size(), 3u);
   EXPECT_EQ(loose.skipped[0].task, "7");
@@ -239,37 +263,39 @@ TEST(LabelStudioAssemble, RotatedRectangleLeavingTheImageIsRejected) {
   EXPECT_EQ(a.error->message.rfind("the rotated rectangle leaves the image (", 0), 0u) << a.error->message;
 }
 
-// Conformance: a box within the tolerance outside the image is clipped, and counted.
-TEST(LabelStudioAssemble, BoxWithinTheToleranceIsClippedAndCounted) {
+// Conformance, the repaired boxes: each is written, and its repair counted with where it was.
+struct Repair {
+  std::string name;
+  std::array<double, 5> box;  // x, y, width, height (percent), rotation
+  std::array<double, 4> pixels;
+  std::string warning;
+};
+
+class LabelStudioAssembleRepair : public ::testing::TestWithParam<Repair> {};
+
+TEST_P(LabelStudioAssembleRepair, BoxIsRepairedAndCounted) {
+  const Repair& c = GetParam();
   Dialogue d;
-  d.box("t", {"R0_target"}, -0.005, 10, 20, 20).utterance("u");
-  AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
-  EXPECT_EQ(a.record->regions[0].box.x1, 0);
-  ASSERT_EQ(a.warnings.size(), 1u);
-  EXPECT_EQ(a.warnings[0], (Warning{"box clipped to the image (within the 0.01 % tolerance)", "task 7: annotation 3: region t"}));
+  const auto [x, y, w, h, rotation] = c.box;
+  const AssembledDialogue a = d.box("t", {"R0_target"}, x, y, w, h, kVga, rotation).utterance("u").assemble();
+  ASSERT_TRUE(made(a));
+  EXPECT_TRUE(corners(a.record->regions[0].box, c.pixels));
+  EXPECT_EQ(a.warnings, (std::vector<Warning>{{c.warning, "task 7: annotation 3: region t"}}));
 }
 
-// Conformance: a negative width/height (LS #3140) is normalised, and counted.
-TEST(LabelStudioAssemble, NegativeSizeIsNormalisedAndCounted) {
-  Dialogue d;
-  d.box("t", {"R0_target"}, 30, 30, -20, -10).utterance("u");
-  AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
-  expect_box(a.record->regions[0].box, 64, 96, 192, 144);
-  EXPECT_EQ(kinds(a), (std::vector<std::string>{"negative width/height normalised"}));
-}
-
-// Conformance: rotation != 0 becomes the enclosing axis-aligned box (in pixel space), counted.
-TEST(LabelStudioAssemble, RotationBecomesTheEnclosingBoxAndIsCounted) {
-  Dialogue d;
-  d.box("t", {"R0_target"}, 50, 10, 20, 20, kVga, 90).utterance("u");
-  AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
-  // 128 x 96 px turned 90 degrees clockwise about (320, 48): x from 320 - 96 to 320, y from 48 to 48 + 128.
-  expect_box(a.record->regions[0].box, 224, 48, 320, 176);
-  EXPECT_EQ(kinds(a), (std::vector<std::string>{"rotated rectangle replaced by its enclosing axis-aligned box"}));
-}
+INSTANTIATE_TEST_SUITE_P(
+    Rows, LabelStudioAssembleRepair,
+    ::testing::Values(
+        // A box within the 0.01 % tolerance outside the image is clipped.
+        Repair{"ClippedWithinTheTolerance", {-0.005, 10, 20, 20, 0}, {0, 48, 127.968, 144},
+               "box clipped to the image (within the 0.01 % tolerance)"},
+        // A negative width/height (LS #3140) is normalised.
+        Repair{"NegativeSizeNormalised", {30, 30, -20, -10, 0}, {64, 96, 192, 144}, "negative width/height normalised"},
+        // rotation != 0 becomes the enclosing axis-aligned box, in pixel space: 128 x 96 px turned
+        // 90 degrees clockwise about (320, 48) spans x 320 - 96 .. 320, y 48 .. 48 + 128.
+        Repair{"RotationToTheEnclosingBox", {50, 10, 20, 20, 90}, {224, 48, 320, 176},
+               "rotated rectangle replaced by its enclosing axis-aligned box"}),
+    [](const auto& info) { return info.param.name; });
 
 // Conformance: without original_width/height the decoded image's size is used (counted); the
 // caller is asked for it first. Without an opened image that is an error.
@@ -277,19 +303,19 @@ TEST(LabelStudioAssemble, MissingOriginalSizeTakesTheDecodedSize) {
   Dialogue d;
   d.box("t", {"R0_target"}, 10, 10, 20, 20, std::nullopt).utterance("u");
   AssembledDialogue none = d.assemble();
-  ASSERT_TRUE(none.error);
-  EXPECT_EQ(none.error->field, "task 7: annotation 3: result[0].original_width");
-  EXPECT_EQ(none.error->message, "missing, and no --images folder to read the image's size from");
+  EXPECT_TRUE(rejected(none, "task 7: annotation 3: result[0].original_width",
+                       "missing, and no --images folder to read the image's size from"));
   d.image.opened = true;
   AssembledDialogue wait = d.assemble();
   EXPECT_TRUE(wait.needs_decoded_size);
   EXPECT_FALSE(wait.record || wait.error || !wait.skip.empty() || !wait.warnings.empty());
   d.image.decoded = Size{320, 240};
   AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
+  ASSERT_TRUE(made(a));
   EXPECT_EQ(a.record->image.width, 320);
-  expect_box(a.record->regions[0].box, 32, 24, 96, 72);
-  EXPECT_EQ(a.warnings, (std::vector<Warning>{{"original_width/height missing; decoded image size used", "task 7: annotation 3"}}));
+  EXPECT_TRUE(corners(a.record->regions[0].box, {32, 24, 96, 72}));
+  EXPECT_EQ(a.warnings,
+            (std::vector<Warning>{{"original_width/height missing; decoded image size used", "task 7: annotation 3"}}));
   EXPECT_FALSE(a.check_size);  // built from the decoded size: nothing left to check
 }
 
@@ -298,9 +324,8 @@ TEST(LabelStudioAssemble, OriginalSizesOfOneImageMustAgree) {
   Dialogue d;
   d.box("t", {"R0_target"}, 10, 10, 20, 20).box("b", {"R0"}, 50, 50, 20, 20, Size{800, 600}).utterance("u");
   AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.error);
-  EXPECT_EQ(a.error->field, "task 7: annotation 3: result[1].original_width");
-  EXPECT_EQ(a.error->message, "800x600 differs from 640x480 given by another region of the same image");
+  EXPECT_TRUE(rejected(a, "task 7: annotation 3: result[1].original_width",
+                       "800x600 differs from 640x480 given by another region of the same image"));
 }
 
 // Conformance: the decoded size must equal original_*: assembly builds from the export's size
@@ -311,7 +336,7 @@ TEST(LabelStudioAssemble, ExportSizeIsHandedBackForTheCheckAtCommit) {
   d.image.sha256 = "abc";
   d.image.decoded = Size{100, 100};  // not looked at: the export gives the size
   AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
+  ASSERT_TRUE(made(a));
   EXPECT_EQ(a.check_size, kVga);
   EXPECT_EQ(a.record->image.width, 640);
   EXPECT_EQ(a.record->image.sha256, "abc");
@@ -368,14 +393,10 @@ TEST(LabelStudioAssemble, TwoTargetsOrTwoQuestionersAreRejected) {
   Dialogue targets;
   targets.box("t", {"R0_target"}, 10, 10, 20, 20).box("t2", {"R0_target"}, 50, 50, 20, 20).utterance("u");
   AssembledDialogue a = targets.assemble();
-  ASSERT_TRUE(a.error);
-  EXPECT_EQ(a.error->field, "task 7: annotation 3");
-  EXPECT_EQ(a.error->message, "2 target boxes (label 'R0_target'); a dialogue has one target");
+  EXPECT_TRUE(rejected(a, "task 7: annotation 3", "2 target boxes (label 'R0_target'); a dialogue has one target"));
   Dialogue asks = complete();
   asks.box("q2", {"Q1"}, 10, 10.2, 20, 20);
-  AssembledDialogue b = asks.assemble();
-  ASSERT_TRUE(b.error);
-  EXPECT_EQ(b.error->message, "round 1: 2 questioner boxes (label 'Q1')");
+  EXPECT_TRUE(rejected(asks.assemble(), "task 7: annotation 3", "round 1: 2 questioner boxes (label 'Q1')"));
 }
 
 // Conformance: a redrawn stage box matching two R_0 boxes equally is rejected (link it instead).
@@ -384,9 +405,8 @@ TEST(LabelStudioAssemble, StageBoxMatchingTwoR0BoxesEquallyIsRejected) {
   d.box("t", {"R0_target"}, 10, 10, 20, 20).box("t2", {"R0"}, 10, 10, 20, 20).box("q", {"Q1"}, 10, 10, 20, 20);
   d.utterance("u");
   AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.error);
-  EXPECT_EQ(a.error->field, "task 7: annotation 3: result[2]");
-  EXPECT_EQ(a.error->message, "box 'q' matches the R_0 boxes 't' and 't2' equally (IoU 1.000000); link it with a relation");
+  EXPECT_TRUE(rejected(a, "task 7: annotation 3: result[2]",
+                       "box 'q' matches the R_0 boxes 't' and 't2' equally (IoU 1.000000); link it with a relation"));
   d.link("q", "t");  // linked: no matching
   EXPECT_FALSE(d.assemble().error);
 }
@@ -397,12 +417,12 @@ TEST(LabelStudioAssemble, StageBoxMatchingNoR0BoxIsItsOwnRegionAndCounted) {
   Dialogue d = complete();
   d.mapping.iou_threshold = 0.99;  // the redrawn boxes are a little off
   AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
+  ASSERT_TRUE(made(a));
   EXPECT_EQ(a.record->regions.size(), 4u);
+  const std::string kNoMatch = "stage box matches no R_0 box (IoU below the threshold); kept as its own region";
   EXPECT_EQ(a.warnings,
             (std::vector<Warning>{
-                {"stage box matches no R_0 box (IoU below the threshold); kept as its own region", "task 7: annotation 3: region q"},
-                {"stage box matches no R_0 box (IoU below the threshold); kept as its own region", "task 7: annotation 3: region r"}}));
+                {kNoMatch, "task 7: annotation 3: region q"}, {kNoMatch, "task 7: annotation 3: region r"}}));
 }
 
 // Conformance: two different categories for one object keep the first, counted; the same one
@@ -411,9 +431,8 @@ TEST(LabelStudioAssemble, TwoCategoriesForOneObjectKeepTheFirst) {
   Dialogue d = complete();
   d.category("t", " cup ").category("r", "cup").category("b", "mug").category("q", "bottle");
   AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
-  EXPECT_EQ(a.record->regions[0].category, "cup");
-  EXPECT_EQ(a.record->regions[1].category, "mug");
+  ASSERT_TRUE(made(a));
+  EXPECT_EQ(categories(*a.record), (std::vector<std::string>{"cup", "mug"}));
   EXPECT_EQ(kinds(a), (std::vector<std::string>{"two categories for one object; the first is kept"}));
 }
 
@@ -421,34 +440,21 @@ TEST(LabelStudioAssemble, TwoCategoriesForOneObjectKeepTheFirst) {
 // region, are rejected.
 TEST(LabelStudioAssemble, CategoryOrLinkToAnUnknownRegionIsRejected) {
   Dialogue cat = complete();
-  cat.category("zz", "cup");
-  AssembledDialogue a = cat.assemble();
-  ASSERT_TRUE(a.error);
-  EXPECT_EQ(a.error->field, "task 7: annotation 3: result[7].id");
-  EXPECT_EQ(a.error->message, "category for region 'zz', which has no box");
+  EXPECT_TRUE(rejected(cat.category("zz", "cup").assemble(), "task 7: annotation 3: result[7].id",
+                       "category for region 'zz', which has no box"));
   Dialogue link = complete();
-  link.link("q", "ghost");
-  AssembledDialogue b = link.assemble();
-  ASSERT_TRUE(b.error);
-  EXPECT_EQ(b.error->field, "task 7: annotation 3: result[7]");
-  EXPECT_EQ(b.error->message, "links region 'ghost', which has no box");
+  EXPECT_TRUE(rejected(link.link("q", "ghost").assemble(), "task 7: annotation 3: result[7]",
+                       "links region 'ghost', which has no box"));
 }
 
 // JSON_MIN (no region ids): a category is placed on the box with exactly its x/y/width/height;
 // one that matches no box is dropped, counted.
 TEST(LabelStudioAssemble, JsonMinCategoryIsPlacedByItsGeometry) {
   Dialogue d = complete();
-  Item& cup = d.add(Item::Kind::kCategory);
-  cup.text = {"cup"};
-  cup.category_geometry = std::array<double, 4>{50, 50, 20, 20};
-  Item& lost = d.add(Item::Kind::kCategory);
-  lost.text = {"mug"};
-  lost.category_geometry = std::array<double, 4>{1, 2, 3, 4};
-  AssembledDialogue a = d.assemble();
-  ASSERT_TRUE(a.record) << (a.error ? a.error->str() : a.skip);
-  EXPECT_EQ(a.record->regions[0].category, "");
-  EXPECT_EQ(a.record->regions[1].category, "cup");
+  const AssembledDialogue a = d.category_at({50, 50, 20, 20}, "cup").category_at({1, 2, 3, 4}, "mug").assemble();
   EXPECT_EQ(kinds(a), (std::vector<std::string>{"JSON_MIN category whose geometry matches no box dropped"}));
+  ASSERT_TRUE(made(a));
+  EXPECT_EQ(categories(*a.record), (std::vector<std::string>{"", "cup"}));
 }
 
 // Conformance: data.imdial_split must name a split; without it the record gets --split.
