@@ -791,6 +791,27 @@ TEST(LabelStudioBoxes, CancelledAnnotationsAreSkippedAsTheIngestSkipsThem) {
   EXPECT_EQ(cli_all.exit_code, 0) << cli_all.err;
 }
 
+// An import file (what `imdial labelstudio tasks` writes: data and predictions, no annotations)
+// is read as the ingest reads it: its predictions are listed with --predictions.
+TEST(LabelStudioBoxes, ImportFilePredictionsAreListedWithThePredictionsFlag) {
+  const std::string text = R"([{"data": {"image": "kitchen_0001.png"}, "predictions": [{"id": 4, "result": [)" +
+                           rect("p", "R0_target", kGeom) + "]}]}]";
+  BoxesOptions o;
+  o.input = "mem.json";
+  std::vector<LabelStudioRect> rects;
+  auto collect = [&](const LabelStudioRect& r) { rects.push_back(r); };
+  BoxesReport without = labelstudio_boxes_text(text, "mem.json", o, collect);
+  ASSERT_TRUE(without.errors.empty()) << without.errors[0].str();
+  EXPECT_TRUE(rects.empty());
+  o.include_predictions = true;
+  BoxesReport with = labelstudio_boxes_text(text, "mem.json", o, collect);
+  ASSERT_TRUE(with.errors.empty()) << with.errors[0].str();
+  ASSERT_EQ(rects.size(), 1u);
+  EXPECT_TRUE(rects[0].prediction);
+  EXPECT_EQ(rects[0].task, "#0");
+  EXPECT_EQ(rects[0].annotation, "4");
+}
+
 // boxes reads a task through the ingest's reader: a malformed annotation is the same error.
 TEST(LabelStudioBoxes, MalformedTasksAreReportedAsTheIngestReportsThem) {
   for (const std::string& results : {rect("t", "R0_target", R"("x":"10","y":10,"width":20,"height":20)"),
