@@ -1,5 +1,5 @@
 // imdial labelstudio config | boxes | tasks: the labeling config, the generic rectangle layer
-// (converters::labelstudio_boxes) and tasks back out (converters::labelstudio_tasks).
+// (converters::labelstudio_boxes_lines) and tasks back out (converters::labelstudio_tasks).
 #include <cstdlib>
 #include <iostream>
 
@@ -51,8 +51,8 @@ int run_labelstudio(int argc, char** argv) {
     return 0;
   }
   if (bx->parsed()) {
-    auto report = converters::labelstudio_boxes(
-        boxes, [](const converters::LabelStudioRect& r) { std::cout << converters::format_labelstudio_rect(r) << '\n'; });
+    auto report = converters::labelstudio_boxes_lines(
+        boxes, [](std::string_view lines) { std::cout.write(lines.data(), static_cast<std::streamsize>(lines.size())); });
     std::cout.flush();
     std::string other;
     for (const auto& [type, n] : report.other_regions) other += ", " + std::to_string(n) + " " + type + " (not rectangles)";

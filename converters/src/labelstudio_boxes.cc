@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <map>
 #include <memory>
+#include <mutex>
 
 #include "imdial/formats/json.h"
 #include "imdial/formats/ordered_pool.h"
@@ -19,6 +20,8 @@ using simdjson::dom::element;
 // What a worker made of one chunk, up to the first error.
 struct BoxesBatch {
   std::vector<LabelStudioRect> rects;
+  std::string lines;       // the rectangles formatted, when the caller takes lines
+  std::size_t listed = 0;  // rectangles
   std::size_t tasks = 0;
   std::map<std::string, std::size_t> other_regions;
   std::optional<Error> error;  // the listing stops here
@@ -121,29 +124,60 @@ class RectangleLister {
   std::vector<ls::Item> items_;
 };
 
+// The rectangles go to `each` one by one, or formatted to `lines` (on the workers).
+struct BoxesSink {
+  const std::function<void(const LabelStudioRect&)>* each = nullptr;
+  const std::function<void(std::string_view)>* lines = nullptr;
+};
+
 BoxesReport run_boxes(const std::function<Status(const ls::TaskChunkFn&)>& source, std::string_view file,
-                      const BoxesOptions& options, const std::function<void(const LabelStudioRect&)>& fn) {
+                      const BoxesOptions& options, BoxesSink sink) {
   BoxesReport report;
   const unsigned threads = options.threads == 0 ? default_parse_threads() : options.threads;
   std::vector<ls::TaskParser> parsers(threads);
   std::vector<std::unique_ptr<RectangleLister>> listers;
   for (unsigned i = 0; i < threads; ++i) listers.push_back(std::make_unique<RectangleLister>(options, std::string(file)));
+  // Line buffers go back and forth between the workers and merge(), so each is grown (and its
+  // pages faulted in) once, not once per chunk.
+  std::mutex spare_mu;
+  std::vector<std::string> spare_lines;
   auto work = [&](ls::TaskChunk& chunk, unsigned w) {
     BoxesBatch out;
+    if (sink.lines) {
+      std::lock_guard lock(spare_mu);
+      if (!spare_lines.empty()) {
+        out.lines = std::move(spare_lines.back());
+        spare_lines.pop_back();
+      }
+      out.lines.clear();
+    }
     for (const ls::TaskText& t : chunk.tasks) {
       auto root = parsers[w].parse(t, file);
       if (!root) {
         out.error = root.error();
         break;
       }
-      if (!listers[w]->task(*root, t, out)) break;
+      const bool ok = listers[w]->task(*root, t, out);
+      if (sink.lines) {  // formatted here, on the worker
+        out.listed += out.rects.size();
+        for (const LabelStudioRect& r : out.rects) out.lines.append(format_labelstudio_rect(r)).push_back('\n');
+        out.rects.clear();
+      }
+      if (!ok) break;
     }
+    if (sink.each) out.listed = out.rects.size();
     return out;
   };
   bool stopped = false;
   auto merge = [&](BoxesBatch&& b) {
-    for (const LabelStudioRect& r : b.rects) fn(r);
-    report.rects += b.rects.size();
+    if (sink.lines) {
+      if (!b.lines.empty()) (*sink.lines)(b.lines);
+      std::lock_guard lock(spare_mu);
+      spare_lines.push_back(std::move(b.lines));
+    }
+    if (sink.each)
+      for (const LabelStudioRect& r : b.rects) (*sink.each)(r);
+    report.rects += b.listed;
     report.tasks += b.tasks;
     for (const auto& [type, n] : b.other_regions) report.other_regions[type] += n;
     if (b.error) {
@@ -170,7 +204,9 @@ Status BoxesOptions::check() const {
   return {};
 }
 
-BoxesReport labelstudio_boxes(const BoxesOptions& options, const std::function<void(const LabelStudioRect&)>& fn) {
+namespace {
+
+BoxesReport boxes_of_file(const BoxesOptions& options, BoxesSink sink) {
   if (auto s = options.check(); !s) {
     BoxesReport r;
     r.errors.push_back(s.error());
@@ -178,13 +214,23 @@ BoxesReport labelstudio_boxes(const BoxesOptions& options, const std::function<v
   }
   const std::string file = options.input.string();
   return run_boxes([&](const auto& each) { return ls::for_each_task_chunk_in_file(options.input, each); }, file,
-                   options, fn);
+                   options, sink);
+}
+
+}  // namespace
+
+BoxesReport labelstudio_boxes(const BoxesOptions& options, const std::function<void(const LabelStudioRect&)>& fn) {
+  return boxes_of_file(options, {&fn, nullptr});
+}
+
+BoxesReport labelstudio_boxes_lines(const BoxesOptions& options, const std::function<void(std::string_view)>& write) {
+  return boxes_of_file(options, {nullptr, &write});
 }
 
 BoxesReport labelstudio_boxes_text(std::string_view text, std::string_view file_name, const BoxesOptions& options,
                                    const std::function<void(const LabelStudioRect&)>& fn) {
   return run_boxes([&](const auto& each) { return ls::for_each_task_chunk_in_text(text, file_name, each); }, file_name,
-                   options, fn);
+                   options, {&fn, nullptr});
 }
 
 std::string format_labelstudio_rect(const LabelStudioRect& r) {

@@ -843,6 +843,8 @@ TEST(LabelStudioBoxes, ThreadCountChangesNothing) {
   }
   text += "] garbage";
   ASSERT_GT(text.size(), std::size_t{8} << 20);  // three chunks or more
+  TempDir tmp;
+  spit(tmp / "big.json", text);
   std::vector<std::string> want;
   BoxesReport want_report;
   for (unsigned threads : {1u, 2u, 5u}) {
@@ -866,6 +868,20 @@ TEST(LabelStudioBoxes, ThreadCountChangesNothing) {
     }
     EXPECT_EQ(lines, want) << threads << " threads";
     EXPECT_EQ(r.errors[0].str(), want_report.errors[0].str());
+  }
+  // The command's path: the same lines, formatted on the workers, from the file.
+  std::string joined;
+  for (const std::string& l : want) joined += l + "\n";
+  for (unsigned threads : {1u, 2u, 5u}) {
+    BoxesOptions o;
+    o.input = tmp / "big.json";
+    o.threads = threads;
+    std::string written;
+    BoxesReport r = labelstudio_boxes_lines(o, [&](std::string_view s) { written += s; });
+    EXPECT_EQ(written, joined) << threads << " threads";
+    EXPECT_EQ(r.rects, want.size());
+    ASSERT_EQ(r.errors.size(), 1u);
+    EXPECT_EQ(r.errors[0].message, want_report.errors[0].message);
   }
 }
 

@@ -188,6 +188,9 @@ struct BoxesReport {
 BoxesReport labelstudio_boxes(const BoxesOptions& options, const std::function<void(const LabelStudioRect&)>& fn);
 BoxesReport labelstudio_boxes_text(std::string_view text, std::string_view file_name, const BoxesOptions& options,
                                    const std::function<void(const LabelStudioRect&)>& fn);
+// The same listing as lines of format_labelstudio_rect (each ending in '\n'), formatted on the
+// worker threads and handed to `write` in file order, several lines at a time (the command's path).
+BoxesReport labelstudio_boxes_lines(const BoxesOptions& options, const std::function<void(std::string_view)>& write);
 // {"task":..,"annotation":..,"region":..,"labels":[..],"box":[x1,y1,x2,y2],"rotation":..,...}
 std::string format_labelstudio_rect(const LabelStudioRect& rect);
 
