@@ -1,9 +1,15 @@
 #!/usr/bin/python3
-"""Times `imdial ingest labelstudio` beside the plain Python json-module conversion
-(convert_python.py) on the same synthetic export, in the same run; prints wall time, MB/s and peak
-RSS of each, the speed-up, RSS / export size, and whether the two outputs are byte-identical.
+"""Times `imdial ingest labelstudio` on a synthetic export (make_export.py), in one of two ways:
+
+* beside the plain Python json-module conversion (convert_python.py), in the same run; prints wall
+  time, MB/s and peak RSS of each, the speed-up, RSS / export size, and whether the two outputs are
+  byte-identical;
+* with --base OLD: two imdial binaries, OLD and --imdial, alternating run by run (and with --boxes
+  also `imdial labelstudio boxes`); prints best and median wall time, MB/s and peak RSS of each,
+  the median ratio new / old, and whether their outputs are byte-identical.
 
 usage: bench/ingest/run.py --imdial build/tools/imdial [--work DIR] [--tasks 100000] [--repeat 3]
+       bench/ingest/run.py --imdial NEW --base OLD [--boxes] [--work DIR] [--tasks 100000] [--repeat 5]
 """
 import argparse
 import os
@@ -14,29 +20,36 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-def timed(cmd):
+def timed(cmd, stdout=None):
     t0 = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    out = open(stdout, "wb") if stdout else subprocess.DEVNULL
+    p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.PIPE)
     _, status, ru = os.wait4(p.pid, 0)
     wall = time.perf_counter() - t0
     err = p.stderr.read().decode()
+    if stdout:
+        out.close()
     if os.waitstatus_to_exitcode(status) != 0:
         sys.exit("failed: %s\n%s" % (" ".join(cmd), err))
-    return wall, ru.ru_maxrss * 1024, err
+    return wall, ru.ru_maxrss * 1024, err, ru.ru_utime + ru.ru_stime
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--imdial", required=True)
-    ap.add_argument("--work", default="build/bench-ingest")
-    ap.add_argument("--tasks", type=int, default=100000)
-    ap.add_argument("--repeat", type=int, default=3)
-    a = ap.parse_args()
-    export = os.path.join(a.work, "export.json")
-    images = os.path.join(a.work, "images")
-    if not os.path.exists(export):
-        subprocess.check_call([sys.executable, os.path.join(HERE, "make_export.py"), a.work, "--tasks", str(a.tasks)])
-    size = os.path.getsize(export)
+def same_bytes(a, b):
+    with open(a, "rb") as fa, open(b, "rb") as fb:
+        while True:
+            x, y = fa.read(1 << 20), fb.read(1 << 20)
+            if x != y:
+                return False
+            if not x:
+                return True
+
+
+def median(xs):
+    xs = sorted(xs)
+    return xs[len(xs) // 2] if len(xs) % 2 else (xs[len(xs) // 2 - 1] + xs[len(xs) // 2]) / 2
+
+
+def against_python(a, export, images, size):
     mb = size / 1e6
     py_out = os.path.join(a.work, "python.imdial.jsonl")
     cc_out = os.path.join(a.work, "imdial.imdial.jsonl")
@@ -59,6 +72,72 @@ def main():
         best["python"] / best["imdial"],
         sorted(r[0] for r in runs["python"])[a.repeat // 2] / sorted(r[0] for r in runs["imdial"])[a.repeat // 2]))
     print("imdial stderr: " + runs["imdial"][-1][2].strip())
+
+
+def against_base(a, export, images, size):
+    mb = size / 1e6
+    binaries = {"old": a.base, "new": a.imdial}
+    jobs = ["ingest"] + (["boxes"] if a.boxes else [])
+    runs = {(job, name): [] for job in jobs for name in binaries}
+    outputs = {}
+
+    def once(job, name):
+        if job == "ingest":
+            out = os.path.join(a.work, "ingest-%s.imdial.jsonl" % name)
+            cmd = [binaries[name], "ingest", "labelstudio", export, "-o", out, "--images", images]
+            runs[(job, name)].append(timed(cmd))
+        else:
+            out = os.path.join(a.work, "boxes-%s.jsonl" % name)
+            runs[(job, name)].append(timed([binaries[name], "labelstudio", "boxes", export], stdout=out))
+        outputs[(job, name)] = out
+
+    for i in range(a.repeat):  # alternating, and in both orders, so both see the same machine load
+        order = ["old", "new"] if i % 2 == 0 else ["new", "old"]
+        for job in jobs:
+            for name in order:
+                once(job, name)
+    print("export: %s, %.1f MB, %d tasks; %d runs each, alternating" % (export, mb, a.tasks, a.repeat))
+    print("| command | binary | best wall s | median wall s | MB/s (median) | median CPU s | peak RSS MB |")
+    print("|---|---|---|---|---|---|---|")
+    for job in jobs:
+        for name in binaries:
+            walls = [r[0] for r in runs[(job, name)]]
+            cpu = [r[3] for r in runs[(job, name)]]
+            rss = max(r[1] for r in runs[(job, name)])
+            print("| %s | %s | %.3f | %.3f | %.0f | %.3f | %.0f |" % (job, name, min(walls), median(walls),
+                                                                    mb / median(walls), median(cpu), rss / 1e6))
+    for job in jobs:
+        ratio = {}
+        for k, what in ((0, "wall"), (3, "CPU")):
+            ratio[what] = median([r[k] for r in runs[(job, "new")]]) / median([r[k] for r in runs[(job, "old")]])
+        same = same_bytes(outputs[(job, "old")], outputs[(job, "new")])
+        print("%s: new / old median wall %.3f (%+.1f %%), CPU %.3f (%+.1f %%); outputs byte-identical: %s" % (
+            job, ratio["wall"], 100 * (ratio["wall"] - 1), ratio["CPU"], 100 * (ratio["CPU"] - 1), same))
+    for job in jobs:
+        print("%s stderr (new): %s" % (job, runs[(job, "new")][-1][2].strip()))
+    for name in binaries:
+        for job in jobs:
+            os.remove(outputs[(job, name)])
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--imdial", required=True)
+    ap.add_argument("--base", help="another imdial binary to time against, instead of the Python conversion")
+    ap.add_argument("--boxes", action="store_true", help="with --base: time `imdial labelstudio boxes` too")
+    ap.add_argument("--work", default="build/bench-ingest")
+    ap.add_argument("--tasks", type=int, default=100000)
+    ap.add_argument("--repeat", type=int, default=3)
+    a = ap.parse_args()
+    export = os.path.join(a.work, "export.json")
+    images = os.path.join(a.work, "images")
+    if not os.path.exists(export):
+        subprocess.check_call([sys.executable, os.path.join(HERE, "make_export.py"), a.work, "--tasks", str(a.tasks)])
+    size = os.path.getsize(export)
+    if a.base:
+        against_base(a, export, images, size)
+    else:
+        against_python(a, export, images, size)
 
 
 if __name__ == "__main__":
