@@ -1,5 +1,5 @@
 // imdial labelstudio config | boxes | tasks: the labeling config, the generic rectangle layer
-// (converters::labelstudio_boxes) and tasks back out (converters::labelstudio_tasks).
+// (converters::labelstudio_boxes_lines) and tasks back out (converters::labelstudio_tasks).
 #include <iostream>
 
 #include "cli.h"
@@ -18,9 +18,11 @@ int run_labelstudio(int argc, char** argv) {
   config->add_flag("--mapping", mapping, "print the default mapping file instead");
 
   converters::BoxesOptions boxes;
-  CLI::App* bx = app.add_subcommand("boxes", "every rectangle of any Label Studio image export, in pixels (JSON lines)");
+  CLI::App* bx = app.add_subcommand("boxes", "every rectangle of any Label Studio image export, in pixels (JSON lines); "
+                                             "cancelled annotations are skipped, as ingest skips them");
   bx->add_option("export", boxes.input, "the JSON or JSON_MIN export")->required();
   bx->add_flag("--predictions", boxes.include_predictions, "include predictions");
+  bx->add_flag("--include-cancelled", boxes.include_cancelled, "include cancelled annotations (was_cancelled)");
 
   converters::TasksOptions tasks;
   CLI::App* tk = app.add_subcommand("tasks", "an IM-Dial dataset -> a Label Studio import file (dialogues as predictions)");
@@ -39,8 +41,8 @@ int run_labelstudio(int argc, char** argv) {
     return 0;
   }
   if (bx->parsed()) {
-    auto report = converters::labelstudio_boxes(
-        boxes, [](const converters::LabelStudioRect& r) { std::cout << converters::format_labelstudio_rect(r) << '\n'; });
+    auto report = converters::labelstudio_boxes_lines(
+        boxes, [](std::string_view lines) { std::cout.write(lines.data(), static_cast<std::streamsize>(lines.size())); });
     std::cout.flush();
     std::string other;
     for (const auto& [type, n] : report.other_regions) other += ", " + std::to_string(n) + " " + type + " (not rectangles)";

@@ -36,7 +36,6 @@ class DatasetFormatRoundTrip : public ::testing::TestWithParam<std::string> {};
 TEST_P(DatasetFormatRoundTrip, WriteReadWriteIsStableAndKeepsSharedFields) {
   const DatasetFormat* f = find_dataset_format(GetParam());
   ASSERT_NE(f, nullptr);
-  if (!f->write) GTEST_SKIP() << GetParam() << " is read-only";
   FormatContext ctx;
   ctx.split = Split::kVal;
   const auto records = portable_records();
@@ -65,13 +64,16 @@ TEST_P(DatasetFormatRoundTrip, WriteReadWriteIsStableAndKeepsSharedFields) {
   EXPECT_EQ(second.str(), first.str());
 }
 
-std::vector<std::string> format_names() {
+// The formats with a writer (a read-only one, such as a Label Studio export, is read by its own
+// tests: LabelStudioIngest.DatasetFormatRowReadsWithDefaults).
+std::vector<std::string> writable_format_names() {
   std::vector<std::string> out;
-  for (const auto& f : dataset_formats()) out.emplace_back(f.name);
+  for (const auto& f : dataset_formats())
+    if (f.write) out.emplace_back(f.name);
   return out;
 }
 
-INSTANTIATE_TEST_SUITE_P(AllFormats, DatasetFormatRoundTrip, ::testing::ValuesIn(format_names()),
+INSTANTIATE_TEST_SUITE_P(AllFormats, DatasetFormatRoundTrip, ::testing::ValuesIn(writable_format_names()),
                          [](const auto& info) { return info.param; });
 
 TEST(DatasetFormats, TableLookupAndConvertErrors) {

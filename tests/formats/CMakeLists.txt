@@ -9,5 +9,6 @@ imdial_test(test_formats
   lines_test.cc
   chart_test.cc
   drawing_test.cc
+  union_find_test.cc
 )
 target_link_libraries(test_formats PRIVATE imdial_formats)
