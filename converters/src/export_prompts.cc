@@ -76,12 +76,9 @@ std::string normalise_prompt_text(std::string_view text, const PromptNormalisati
   return s;
 }
 
-Result<PromptSet> parse_prompt_set(std::string_view json, std::string_view file_name) {
-  JsonDocument doc;
-  if (auto s = doc.parse(json, file_name); !s) return s.error();
-  FieldReader r;
-  PromptSet p;
-  JsonObject o = r.object(doc.root(), "");
+namespace {
+
+void read_prompt_set(FieldReader& r, JsonObject& o, PromptSet& p) {
   p.name = o.string("name");
   (void)o.opt_string("about");
   JsonObject h = o.object("history");
@@ -133,12 +130,12 @@ Result<PromptSet> parse_prompt_set(std::string_view json, std::string_view file_
     if (s) s = check_placeholders(p.aint.text, {"question", "region"}, "aint.template");
     if (!s) r.fail(s.error().field, s.error().message);
   }
-  if (r.failed()) {
-    Error e = r.error();
-    e.file = std::string(file_name);
-    return e;
-  }
-  return p;
+}
+
+}  // namespace
+
+Result<PromptSet> parse_prompt_set(std::string_view json, std::string_view file_name) {
+  return read_json_document<PromptSet>(json, file_name, read_prompt_set);
 }
 
 Result<PromptSet> load_prompt_set(const std::filesystem::path& path) {

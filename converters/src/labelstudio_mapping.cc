@@ -138,12 +138,9 @@ const LabelStudioMapping& default_labelstudio_mapping() {
   return m;
 }
 
-Result<LabelStudioMapping> parse_labelstudio_mapping(std::string_view json, std::string_view file_name) {
-  JsonDocument doc;
-  if (auto s = doc.parse(json, file_name); !s) return s.error();
-  FieldReader r;
-  LabelStudioMapping m;
-  JsonObject o = r.object(doc.root(), "");
+namespace {
+
+void read_mapping(FieldReader& r, JsonObject& o, LabelStudioMapping& m) {
   auto version = o.integer("imdial_labelstudio_mapping");
   if (o.valid() && version != 1)
     r.fail("imdial_labelstudio_mapping", "unsupported mapping version " + std::to_string(version) + " (expected 1)");
@@ -223,12 +220,14 @@ Result<LabelStudioMapping> parse_labelstudio_mapping(std::string_view json, std:
     }
   }
   o.no_other_keys();
-  if (r.failed()) {
-    Error e = r.error();
-    e.file = std::string(file_name);
-    return e;
-  }
-  if (auto s = m.check(); !s) {
+}
+
+}  // namespace
+
+Result<LabelStudioMapping> parse_labelstudio_mapping(std::string_view json, std::string_view file_name) {
+  auto m = read_json_document<LabelStudioMapping>(json, file_name, read_mapping);
+  if (!m) return m;
+  if (auto s = m->check(); !s) {
     Error e = s.error();
     e.file = std::string(file_name);
     return e;

@@ -115,20 +115,21 @@ def redraw(box, rng):
     return [max(0, x1 + j()), max(0, y1 + j()), min(W, x2 + j()), min(H, y2 + j())]
 
 
-def rect(rid, box, label):
+def region_item(rid, box, kind, name, value):
+    """A result on a region of the image: its geometry in percent, then `value`'s own keys."""
     x1, y1, x2, y2 = box
-    return {"id": rid, "type": "rectanglelabels", "from_name": "box", "to_name": "scene",
+    return {"id": rid, "type": kind, "from_name": name, "to_name": "scene",
             "original_width": W, "original_height": H, "image_rotation": 0, "origin": "manual",
             "value": {"x": pct(x1, W), "y": pct(y1, H), "width": pct(x2 - x1, W), "height": pct(y2 - y1, H),
-                      "rotation": 0, "rectanglelabels": [label]}}
+                      "rotation": 0, **value}}
+
+
+def rect(rid, box, label):
+    return region_item(rid, box, "rectanglelabels", "box", {"rectanglelabels": [label]})
 
 
 def category_item(rid, box, text):
-    x1, y1, x2, y2 = box
-    return {"id": rid, "type": "textarea", "from_name": "category", "to_name": "scene",
-            "original_width": W, "original_height": H, "image_rotation": 0, "origin": "manual",
-            "value": {"x": pct(x1, W), "y": pct(y1, H), "width": pct(x2 - x1, W), "height": pct(y2 - y1, H),
-                      "rotation": 0, "text": [text]}}
+    return region_item(rid, box, "textarea", "category", {"text": [text]})
 
 
 def text_item(rng, name, text):

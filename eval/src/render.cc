@@ -215,13 +215,7 @@ struct CsvRow {
 };
 
 CsvRow group_row(const GroupRow& g, std::string metric) {
-  CsvRow r;
-  r.kind = "group";
-  r.method = g.method;
-  r.split = g.split;
-  r.category = g.category;
-  r.metric = std::move(metric);
-  return r;
+  return {.kind = "group", .method = g.method, .split = g.split, .category = g.category, .metric = std::move(metric)};
 }
 
 void fill_count(CsvRow& r, const Count& c) {
@@ -280,20 +274,10 @@ std::string render_csv(const Report& rep) {
     }
   }
   for (const Comparison& c : rep.comparisons) {
-    CsvRow r;
-    r.kind = "compare";
-    r.method = c.method_a;
-    r.method_b = c.method_b;
-    r.split = c.split;
-    r.category = "all";
-    r.metric = "acc_difference";
-    r.tau = num(c.tau);
-    r.k = std::to_string(c.a_hits - c.b_hits);
-    r.n = std::to_string(c.n);
-    r.value = num(c.difference);
-    r.p_value = num(c.mcnemar_p);
-    r.a_only = std::to_string(c.a_only);
-    r.b_only = std::to_string(c.b_only);
+    CsvRow r{.kind = "compare", .method = c.method_a, .method_b = c.method_b, .split = c.split, .category = "all",
+             .metric = "acc_difference", .tau = num(c.tau), .k = std::to_string(c.a_hits - c.b_hits),
+             .n = std::to_string(c.n), .value = num(c.difference), .p_value = num(c.mcnemar_p),
+             .a_only = std::to_string(c.a_only), .b_only = std::to_string(c.b_only)};
     if (c.bootstrap) {
       r.boot_low = num(c.bootstrap->interval.low);
       r.boot_high = num(c.bootstrap->interval.high);
@@ -302,13 +286,7 @@ std::string render_csv(const Report& rep) {
     out += r.str();
   }
   for (const MissingPrediction& m : rep.missing) {
-    CsvRow r;
-    r.kind = "missing";
-    r.method = m.method;
-    r.split = m.split;
-    r.id = m.id;
-    r.metric = m.reason;
-    out += r.str();
+    out += CsvRow{.kind = "missing", .method = m.method, .split = m.split, .id = m.id, .metric = m.reason}.str();
   }
   return out;
 }

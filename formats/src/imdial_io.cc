@@ -66,12 +66,8 @@ CloudRef read_cloud(FieldReader& r, JsonObject o) {
 }
 
 void read_regions(FieldReader& r, JsonArray a, std::vector<Region>& out) {
-  if (!a.valid()) return;
   out.reserve(a.size());
-  std::size_t i = 0;
-  for (auto e : a.raw()) {
-    const std::string path = index_path(a.path(), i++);
-    JsonObject o = r.object(e, path);
+  a.for_each_object([&](JsonObject& o) {
     Region region;
     region.box = o.box("box");
     if (auto cat = o.opt_string("category")) region.category = *cat;
@@ -82,26 +78,20 @@ void read_regions(FieldReader& r, JsonArray a, std::vector<Region>& out) {
       else if (ba.valid()) region.bins = std::array<int, 4>{k[0], k[1], k[2], k[3]};
     }
     o.no_other_keys();
-    if (r.failed()) return;
-    out.push_back(std::move(region));
-  }
+    if (!r.failed()) out.push_back(std::move(region));
+  });
 }
 
 void read_rounds(FieldReader& r, JsonArray a, std::vector<Round>& out) {
-  if (!a.valid()) return;
-  std::size_t i = 0;
-  for (auto e : a.raw()) {
-    const std::string path = index_path(a.path(), i++);
-    JsonObject o = r.object(e, path);
+  a.for_each_object([&](JsonObject& o) {
     Round round;
     round.ask = o.index("ask");
     round.question = o.string("question");
     round.answer = o.string("answer");
     round.candidates = o.array("candidates").indices();
     o.no_other_keys();
-    if (r.failed()) return;
-    out.push_back(std::move(round));
-  }
+    if (!r.failed()) out.push_back(std::move(round));
+  });
 }
 
 void read_source(FieldReader& r, JsonObject o, Record& rec) {

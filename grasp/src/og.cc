@@ -474,17 +474,21 @@ static bool valid_points_in_box(const OrganizedCloud& cloud, const Box& box, OgR
   return true;
 }
 
-OgResult run_og(const OrganizedCloud& cloud, const Box& box, const Plane& table, const OgParams& prm) {
+// Runs one pipeline and stamps its result with the time it took.
+template <class Pipeline>
+static OgResult timed(Pipeline pipeline) {
   const auto t0 = Clock::now();
+  OgResult r = pipeline();
+  r.time_ms = ms_since(t0);
+  return r;
+}
+
+static OgResult og_pipeline(const OrganizedCloud& cloud, const Box& box, const Plane& table, const OgParams& prm) {
   OgResult r;
   r.table = table;
-  auto done = [&](OgResult x) {
-    x.time_ms = ms_since(t0);
-    return x;
-  };
   PixelRect rect;
   BoxPoints bp;
-  if (!valid_points_in_box(cloud, box, r, rect, bp)) return done(r);
+  if (!valid_points_in_box(cloud, box, r, rect, bp)) return r;
 
   // Remove the table (and anything below it).
   BoxPoints above;
@@ -496,7 +500,7 @@ OgResult run_og(const OrganizedCloud& cloud, const Box& box, const Plane& table,
   }
   r.plane_points = r.valid_points - above.point.size();
   r.above_table = above.point.size();
-  if (above.point.empty()) return done(fail(r, Failure::kNothingAboveTable, "every valid point is on or below the table"));
+  if (above.point.empty()) return fail(r, Failure::kNothingAboveTable, "every valid point is on or below the table");
 
   std::vector<std::size_t> keep;  // into `above`
   if (!prm.cluster) {
@@ -507,7 +511,7 @@ OgResult run_og(const OrganizedCloud& cloud, const Box& box, const Plane& table,
     Selection sel = segment_and_select(cloud, rect, above, table, prm);
     r.clusters = sel.clusters;
     if (sel.clusters == 0)
-      return done(fail(r, Failure::kNoCluster, "no cluster of at least " + std::to_string(prm.min_cluster_voxels) + " voxels"));
+      return fail(r, Failure::kNoCluster, "no cluster of at least " + std::to_string(prm.min_cluster_voxels) + " voxels");
     keep = std::move(sel.keep);
   }
   std::vector<Eigen::Vector3d> pts;
@@ -525,21 +529,20 @@ OgResult run_og(const OrganizedCloud& cloud, const Box& box, const Plane& table,
     char buf[160];
     std::snprintf(buf, sizeof buf, "object is %.0f mm wide across the gripper (+%.0f mm margin), the gripper opens %.0f mm",
                   (r.pose.width - prm.finger_margin) * 1000, prm.finger_margin * 1000, prm.max_opening * 1000);
-    return done(fail(r, Failure::kTooWide, buf));
+    return fail(r, Failure::kTooWide, buf);
   }
-  return done(r);
+  return r;
 }
 
-OgResult run_paper_rule(const OrganizedCloud& cloud, const Box& box, const PaperParams& prm) {
-  const auto t0 = Clock::now();
+OgResult run_og(const OrganizedCloud& cloud, const Box& box, const Plane& table, const OgParams& prm) {
+  return timed([&] { return og_pipeline(cloud, box, table, prm); });
+}
+
+static OgResult paper_pipeline(const OrganizedCloud& cloud, const Box& box, const PaperParams& prm) {
   OgResult r;
-  auto done = [&](OgResult x) {
-    x.time_ms = ms_since(t0);
-    return x;
-  };
   PixelRect rect;
   BoxPoints bp;
-  if (!valid_points_in_box(cloud, box, r, rect, bp)) return done(r);
+  if (!valid_points_in_box(cloud, box, r, rect, bp)) return r;
   auto pts = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   pts->reserve(bp.point.size());
   for (const auto& p : bp.point) pts->push_back({float(p.x()), float(p.y()), float(p.z())});
@@ -558,10 +561,14 @@ OgResult run_paper_rule(const OrganizedCloud& cloud, const Box& box, const Paper
   }
   r.plane_points = r.valid_points - r.kept.size();
   r.above_table = r.kept.size();
-  if (r.kept.empty()) return done(fail(r, Failure::kNothingAboveTable, "every valid point is on the box's RANSAC plane"));
+  if (r.kept.empty()) return fail(r, Failure::kNothingAboveTable, "every valid point is on the box's RANSAC plane");
   r.centroid = r.grasp_point = mean / static_cast<double>(r.kept.size());
   r.clusters = 1;
-  return done(r);
+  return r;
+}
+
+OgResult run_paper_rule(const OrganizedCloud& cloud, const Box& box, const PaperParams& prm) {
+  return timed([&] { return paper_pipeline(cloud, box, prm); });
 }
 
 }  // namespace imdial::grasp

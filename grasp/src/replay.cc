@@ -88,19 +88,14 @@ std::string format_grasp_line(const std::string& id, const Box& box, const OgRes
   w.key("failure").value(to_string(r.failure));
   if (!r.detail.empty()) w.key("detail").value(r.detail);
   if (r.localised()) {
-    w.key("centroid");
-    vec(w, r.centroid);
-    w.key("grasp_point");
-    vec(w, r.grasp_point);
+    vec(w.key("centroid"), r.centroid);
+    vec(w.key("grasp_point"), r.grasp_point);
     w.key("height").value(r3(r.height * 1000) / 1000);
     const GraspPose& g = r.pose;
     w.key("pose").begin_object();
-    w.key("position");
-    vec(w, g.position);
-    w.key("approach");
-    vec(w, g.approach);
-    w.key("closing");
-    vec(w, g.closing);
+    vec(w.key("position"), g.position);
+    vec(w.key("approach"), g.approach);
+    vec(w.key("closing"), g.closing);
     w.key("yaw").value(r3(g.yaw)).key("yaw_defined").value(g.yaw_defined).key("axis_ratio").value(r3(g.axis_ratio));
     w.key("width").value(r3(g.width * 1000) / 1000);
     const auto& q = g.orientation;

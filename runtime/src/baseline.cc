@@ -333,12 +333,9 @@ std::string format_baseline_model(const BaselineModel& m) {
   return w.take() + "\n";
 }
 
-Result<BaselineModel> parse_baseline_model(std::string_view json, std::string_view file_name) {
-  JsonDocument doc;
-  if (auto s = doc.parse(json, file_name); !s) return s.error();
-  FieldReader r;
-  BaselineModel m;
-  JsonObject o = r.object(doc.root(), "");
+namespace {
+
+void read_baseline_model(FieldReader& r, JsonObject& o, BaselineModel& m) {
   m.version = static_cast<int>(o.integer("imdial_baseline"));
   if (!r.failed() && m.version != 1) r.fail("imdial_baseline", "unsupported model version " + std::to_string(m.version));
   m.alpha = o.number("alpha");
@@ -351,16 +348,12 @@ Result<BaselineModel> parse_baseline_model(std::string_view json, std::string_vi
     if (!obj.valid()) return;
     for (auto [k, v] : obj.raw()) out[std::string(k)] = r.number(v, join_path(obj.path(), k));
   };
-  JsonArray ts = o.array("templates");
-  std::size_t i = 0;
-  if (ts.valid())
-    for (auto e : ts.raw()) {
-      JsonObject t = r.object(e, index_path(ts.path(), i++));
-      std::string text = t.string("template");
-      int n = static_cast<int>(t.integer("count"));
-      t.no_other_keys();
-      m.templates.emplace_back(std::move(text), n);
-    }
+  o.array("templates").for_each_object([&](JsonObject& t) {
+    std::string text = t.string("template");
+    int n = static_cast<int>(t.integer("count"));
+    t.no_other_keys();
+    m.templates.emplace_back(std::move(text), n);
+  });
   JsonObject pol = o.object("polarity");
   m.yes_docs = pol.number("yes_docs");
   m.no_docs = pol.number("no_docs");
@@ -371,12 +364,13 @@ Result<BaselineModel> parse_baseline_model(std::string_view json, std::string_vi
   if (vg.valid())
     for (auto [c, v] : vg.raw()) read_counts(r.object(v, join_path("vg", c)), m.vg_counts[std::string(c)]);
   o.no_other_keys();
-  if (r.failed()) {
-    Error e = r.error();
-    e.file = std::string(file_name);
-    return e;
-  }
-  recount_totals(m);
+}
+
+}  // namespace
+
+Result<BaselineModel> parse_baseline_model(std::string_view json, std::string_view file_name) {
+  auto m = read_json_document<BaselineModel>(json, file_name, read_baseline_model);
+  if (m) recount_totals(*m);
   return m;
 }
 

@@ -243,21 +243,14 @@ std::string format_trace(const Trace& t, const std::vector<std::pair<std::string
     w.begin_object().key("box");
     if (r.best >= 0) w.value(r.candidates[r.best]);
     else w.null();
-    w.key("candidates");
-    boxes_json(w, r.candidates);
+    boxes_json(w.key("candidates"), r.candidates);
     w.key("proposed").begin_array();
     for (int i : r.proposed) w.value(i);
     w.end_array();
-    w.key("vg");
-    numbers_json(w, r.vg);
-    w.key("aint");
-    numbers_json(w, r.aint);
-    w.key("posterior");
-    numbers_json(w, r.posterior);
-    if (!r.expected_entropy.empty()) {
-      w.key("expected_entropy");
-      numbers_json(w, r.expected_entropy);
-    }
+    numbers_json(w.key("vg"), r.vg);
+    numbers_json(w.key("aint"), r.aint);
+    numbers_json(w.key("posterior"), r.posterior);
+    if (!r.expected_entropy.empty()) numbers_json(w.key("expected_entropy"), r.expected_entropy);
     w.key("asked");
     if (r.asked >= 0) w.value(r.asked);
     else w.null();
@@ -268,10 +261,8 @@ std::string format_trace(const Trace& t, const std::vector<std::pair<std::string
   }
   w.end_array();
   if (t.options.method == Method::kSilent || t.options.method == Method::kGdh) {
-    w.key("proposals");
-    boxes_json(w, t.proposals);
-    w.key("proposal_vg");
-    numbers_json(w, t.proposal_vg);
+    boxes_json(w.key("proposals"), t.proposals);
+    numbers_json(w.key("proposal_vg"), t.proposal_vg);
   }
   const DialogueOptions& o = t.options;
   w.key("settings").begin_object().key("lambda").value(o.effective_lambda()).key("rounds").value(o.rounds);

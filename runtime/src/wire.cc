@@ -78,43 +78,32 @@ static std::vector<Box> read_boxes(FieldReader& r, JsonObject& o, std::string_vi
   return out;
 }
 
-static Dialogue read_dialogue(FieldReader& r, JsonObject& parent) {
+static Dialogue read_dialogue(JsonObject& parent) {
   Dialogue d;
   JsonObject o = parent.object("dialogue");
   if (!o.valid()) return d;
   d.utterance = o.string("utterance");
-  JsonArray turns = o.array("turns");
-  std::size_t i = 0;
-  if (turns.valid())
-    for (element e : turns.raw()) {
-      JsonObject t = r.object(e, index_path(turns.path(), i++));
-      Turn turn;
-      turn.question = t.string("question");
-      turn.answer = t.string("answer");
-      t.no_other_keys();
-      d.turns.push_back(std::move(turn));
-    }
+  o.array("turns").for_each_object([&](JsonObject& t) {
+    Turn turn;
+    turn.question = t.string("question");
+    turn.answer = t.string("answer");
+    t.no_other_keys();
+    d.turns.push_back(std::move(turn));
+  });
   o.no_other_keys();
   return d;
 }
 
 std::vector<ModuleCall> read_calls(FieldReader& r, element e, const std::string& path) {
   std::vector<ModuleCall> calls;
-  JsonArray a = r.array(e, path);
-  if (!a.valid()) return calls;
-  std::size_t i = 0;
-  for (element c : a.raw()) {
-    JsonObject o = r.object(c, index_path(path, i++));
+  r.array(e, path).for_each_object([&](JsonObject& o) {
     ModuleCall call;
     std::string method = o.string("method");
-    if (r.failed()) break;
+    if (r.failed()) return;
     auto kind = parse_call_kind(method);
-    if (!kind) {
-      r.fail(o.path_of("method"), kind.error().message);
-      break;
-    }
+    if (!kind) return r.fail(o.path_of("method"), kind.error().message);
     call.kind = *kind;
-    if (call.kind != CallKind::kInterpret) call.dialogue = read_dialogue(r, o);
+    if (call.kind != CallKind::kInterpret) call.dialogue = read_dialogue(o);
     if (call.kind != CallKind::kPropose) call.boxes = read_boxes(r, o, "boxes");
     if (call.kind == CallKind::kInterpret) {
       if (auto ref = o.get("question_from")) {
@@ -129,7 +118,7 @@ std::vector<ModuleCall> read_calls(FieldReader& r, element e, const std::string&
     }
     o.no_other_keys();
     calls.push_back(std::move(call));
-  }
+  });
   if (!r.failed())
     if (auto s = check_calls(calls); !s) r.fail(path + s.error().field.substr(std::string_view("calls").size()), s.error().message);
   return calls;
@@ -142,17 +131,13 @@ Scene read_scene(FieldReader& r, JsonObject& o) {
   s.size.width = static_cast<int>(o.opt_integer("width").value_or(0));
   s.size.height = static_cast<int>(o.opt_integer("height").value_or(0));
   if (auto regions = o.get("regions")) {
-    JsonArray a = r.array(*regions, o.path_of("regions"));
-    std::size_t i = 0;
-    if (a.valid())
-      for (element e : a.raw()) {
-        JsonObject ro = r.object(e, index_path(a.path(), i++));
-        SceneRegion region;
-        region.box = ro.box("box");
-        region.category = ro.opt_string("category").value_or("");
-        ro.no_other_keys();
-        s.regions.push_back(std::move(region));
-      }
+    r.array(*regions, o.path_of("regions")).for_each_object([&](JsonObject& ro) {
+      SceneRegion region;
+      region.box = ro.box("box");
+      region.category = ro.opt_string("category").value_or("");
+      ro.no_other_keys();
+      s.regions.push_back(std::move(region));
+    });
   }
   return s;
 }

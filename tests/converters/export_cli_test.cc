@@ -10,9 +10,7 @@ namespace imdial::converters {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::run_imdial;
-using testing::slurp;
-using testing::TempDir;
+using namespace imdial::testing;  // run_imdial, slurp, TempDir
 
 const fs::path kData = fs::path(IMDIAL_TEST_DATA) / "export";
 

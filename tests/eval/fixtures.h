@@ -47,12 +47,7 @@ inline Record make_record(const std::string& id, Split split, Box target, const 
   r.utterance = "I am thirsty";
   for (int i = 0; i < static_cast<int>(r.regions.size()); ++i) r.candidates.push_back(i);
   if (split == Split::kVal || split == Split::kTrain) {
-    Round round;
-    round.ask = 0;
-    round.question = "do you want the cup?";
-    round.answer = "yes";
-    round.candidates = {0};
-    r.rounds.push_back(round);
+    r.rounds.push_back(Round{0, "do you want the cup?", "yes", {0}});
   }
   r.target = 0;
   return r;

@@ -2,10 +2,20 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+#include <vector>
+
 #include "imdial/formats/json_read.h"
 
 namespace imdial {
 namespace {
+
+// `json` parsed into `parser`'s document.
+simdjson::dom::element parse_into(simdjson::dom::parser& parser, std::string_view json) {
+  simdjson::dom::element doc;
+  EXPECT_FALSE(parser.parse(json).get(doc)) << json;
+  return doc;
+}
 
 TEST(JsonWriter, CanonicalNumbers) {
   std::string s;
@@ -55,8 +65,7 @@ TEST(FieldReader, ReportsFirstProblemWithItsPath) {
 
 TEST(FieldReader, UnknownAndMissingKeys) {
   simdjson::dom::parser parser;
-  simdjson::dom::element doc;
-  ASSERT_FALSE(parser.parse(std::string_view(R"({"a":1,"zz":2})")).get(doc));
+  const simdjson::dom::element doc = parse_into(parser, R"({"a":1,"zz":2})");
   {
     FieldReader r;
     JsonObject o = r.object(doc, "");
@@ -77,14 +86,63 @@ TEST(FieldReader, UnknownAndMissingKeys) {
 
 TEST(FieldReader, IntegersAcceptIntegralFloatsOnly) {
   simdjson::dom::parser parser;
-  simdjson::dom::element doc;
-  ASSERT_FALSE(parser.parse(std::string_view(R"({"a":3.0,"b":3.5})")).get(doc));
+  const simdjson::dom::element doc = parse_into(parser, R"({"a":3.0,"b":3.5})");
   FieldReader r;
   JsonObject o = r.object(doc, "");
   EXPECT_EQ(o.integer("a"), 3);
   (void)o.integer("b");
   ASSERT_TRUE(r.failed());
   EXPECT_EQ(r.error().str(), "b: expected an integer, got a fractional or out-of-range number");
+}
+
+// The one Box codec: what every reader of boxes says about a bad one, and the writer reading back.
+std::string box_error(std::string_view json) {
+  simdjson::dom::parser parser;
+  const simdjson::dom::element doc = parse_into(parser, json);
+  FieldReader r;
+  JsonObject o = r.object(doc, "");
+  (void)o.box("box");
+  return r.failed() ? r.error().str() : "";
+}
+
+TEST(BoxJson, OneRuleAndOneMessageForEveryBadBox) {
+  EXPECT_EQ(box_error(R"({"box":[1,2,3,4]})"), "");
+  EXPECT_EQ(box_error(R"({"box":[1,2,3]})"), "box: expected 4 numbers [x1, y1, x2, y2], got 3");
+  EXPECT_EQ(box_error(R"({"box":[1,2,3,4,5]})"), "box: expected 4 numbers [x1, y1, x2, y2], got 5");
+  EXPECT_EQ(box_error(R"({"box":[1,"2",3,4]})"), "box[1]: expected a number, got a string");
+  EXPECT_EQ(box_error(R"({"box":{"x1":1}})"), "box: expected an array, got an object");
+  EXPECT_EQ(box_error(R"({"box":null})"), "box: expected an array, got null");
+  EXPECT_EQ(box_error(R"({})"), "box: missing");
+  // An inverted box is data, not a reading error (validators report it, eval scores it a miss).
+  EXPECT_EQ(box_error(R"({"box":[30,40,10,20]})"), "");
+  // Numbers out of a double's range never reach the box: the JSON parser refuses them.
+  simdjson::dom::parser parser;
+  simdjson::dom::element doc;
+  EXPECT_TRUE(parser.parse(std::string_view(R"({"box":[1e999,0,1,1]})")).get(doc));
+}
+
+TEST(BoxJson, NullIsNoBoxWhereAllowed) {
+  simdjson::dom::parser parser;
+  const simdjson::dom::element doc = parse_into(parser, R"([null,[0.5,1,639.25,480]])");
+  FieldReader r;
+  std::vector<std::optional<Box>> got;
+  for (auto e : doc.get_array()) got.push_back(r.nullable_box(e, "b"));
+  ASSERT_FALSE(r.failed());
+  EXPECT_EQ(got, (std::vector<std::optional<Box>>{std::nullopt, Box{0.5, 1, 639.25, 480}}));
+}
+
+TEST(BoxJson, WriterAndReaderAgree) {
+  const Box b{0.1, 2, 639.999999, 1e-7};
+  JsonWriter w;
+  w.value(b);
+  EXPECT_EQ(w.str(), "[0.1,2,639.999999,1e-07]");
+  simdjson::dom::parser parser;
+  Box back;
+  ASSERT_TRUE(box_from_json(parse_into(parser, w.str()), back));
+  EXPECT_EQ(back, b);
+  JsonWriter python(JsonWriter::Style::kPython);
+  python.value(b);
+  EXPECT_EQ(python.str(), "[0.1, 2, 639.999999, 1e-07]");
 }
 
 TEST(JsonDocument, MalformedJsonGivesByteOffset) {

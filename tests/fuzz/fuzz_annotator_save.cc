@@ -42,12 +42,7 @@ Record base_record(int i) {
   r.regions = {{{10, 10, 110, 110}, "cup", {}}, {{200, 200, 300, 320}, "bottle", {}}, {{400, 50, 500, 150}, "banana", {}}};
   r.utterance = "I am thirsty";
   r.candidates = {0, 1, 2};
-  Round round;
-  round.ask = 0;
-  round.question = "Do you want the cup?";
-  round.answer = "No, something to drink from a bottle.";
-  round.candidates = {1};
-  r.rounds = {round};
+  r.rounds.push_back(Round{0, "Do you want the cup?", "No, something to drink from a bottle.", {1}});
   r.target = 1;
   return r;
 }

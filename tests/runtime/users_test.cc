@@ -15,12 +15,7 @@ Record two_objects() {
   r.regions = {{{0, 0, 100, 100}, "coke can", std::nullopt}, {{200, 0, 300, 100}, "water bottle", std::nullopt}};
   r.candidates = {0, 1};
   r.target = 1;
-  Round round;
-  round.ask = 0;
-  round.question = "Do you want the coke can?";
-  round.answer = "No, the water, the cold one.";
-  round.candidates = {1};
-  r.rounds.push_back(round);
+  r.rounds.push_back(Round{0, "Do you want the coke can?", "No, the water, the cold one.", {1}});
   return r;
 }
 

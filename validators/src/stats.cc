@@ -249,18 +249,12 @@ std::string format_stats_json(const DatasetStats& st) {
   for (const auto& [c, m] : st.categories)
     w.begin_object().key("category").value(c).key("dialogues").value(static_cast<std::int64_t>(m)).end_object();
   w.end_array();
-  w.key("candidates");
-  write_histogram(w, st.candidates);
-  w.key("rounds");
-  write_histogram(w, st.rounds);
-  w.key("utterance_words");
-  write_histogram(w, st.utterance_words);
-  w.key("utterance");
-  write_summary(w, st.utterance);
-  w.key("box_side");
-  write_summary(w, st.box_side);
-  w.key("target_side");
-  write_summary(w, st.target_side);
+  write_histogram(w.key("candidates"), st.candidates);
+  write_histogram(w.key("rounds"), st.rounds);
+  write_histogram(w.key("utterance_words"), st.utterance_words);
+  write_summary(w.key("utterance"), st.utterance);
+  write_summary(w.key("box_side"), st.box_side);
+  write_summary(w.key("target_side"), st.target_side);
   w.end_object();
   return w.take();
 }

@@ -116,6 +116,18 @@ class JsonArray {
   std::vector<int> indices();               // non-negative ints
   std::vector<double> numbers();
   std::vector<std::string> strings();
+  // f(JsonObject&) for each element in order (one that is not an object fails naming its path);
+  // stops at the first failure.
+  template <class F>
+  void for_each_object(F f) {
+    if (!valid()) return;
+    std::size_t i = 0;
+    for (simdjson::dom::element e : a_) {
+      JsonObject o = r_->object(e, index_path(path_, i++));
+      f(o);
+      if (r_->failed()) return;
+    }
+  }
 
  private:
   FieldReader* r_;
@@ -153,5 +165,22 @@ class JsonDocument {
 
 // Byte offset of the first syntax error in `text`, when one can be located.
 std::optional<std::size_t> json_error_offset(std::string_view text);
+
+// A whole-file JSON document (a config, a model, a prompt set) read field by field: read(r, root)
+// fills a T from the root object; the syntax error, or the reader's first failure, comes back
+// with `file_name` set.
+template <class T, class Read>
+Result<T> read_json_document(std::string_view json, std::string_view file_name, Read read) {
+  JsonDocument doc;
+  if (auto s = doc.parse(json, file_name); !s) return s.error();
+  FieldReader r;
+  JsonObject root = r.object(doc.root(), "");
+  T value;
+  read(r, root, value);
+  if (!r.failed()) return value;
+  Error e = r.error();
+  e.file = std::string(file_name);
+  return e;
+}
 
 }  // namespace imdial
