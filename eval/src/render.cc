@@ -203,8 +203,9 @@ constexpr const char* kCsvHeader =
     "kind,method,method_b,split,category,id,metric,tau,rounds,k,n,value,low,high,boot_low,boot_high,p_value,boot_p,a_only,b_only";
 
 struct CsvRow {
-  std::string kind, method, method_b, split, category, id, metric, tau, rounds, k, n, value, low, high, boot_low,
-      boot_high, p_value, boot_p, a_only, b_only;
+  // Default member initializers keep designated initialisation free of -Wmissing-field-initializers.
+  std::string kind{}, method{}, method_b{}, split{}, category{}, id{}, metric{}, tau{}, rounds{}, k{}, n{}, value{},
+      low{}, high{}, boot_low{}, boot_high{}, p_value{}, boot_p{}, a_only{}, b_only{};
   std::string str() const {
     const std::string* f[] = {&kind, &method, &method_b, &split, &category, &id, &metric, &tau, &rounds, &k,
                               &n, &value, &low, &high, &boot_low, &boot_high, &p_value, &boot_p, &a_only, &b_only};
