@@ -1,8 +1,9 @@
 cmake_minimum_required(VERSION 3.22)
 project(imdial VERSION 0.1.0 LANGUAGES CXX)
 
-# One library per top-level folder; dependencies point one way:
-#   formats <- converters <- validators <- eval <- runtime <- grasp/annotator <- tools
+# One library per top-level folder; dependencies point one way, from formats at the bottom to
+# tools at the top (README "Layout and dependencies" has the table; the ctest `layering` checks
+# that it, the includes and the target_link_libraries below agree).
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

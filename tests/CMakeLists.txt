@@ -25,3 +25,9 @@ foreach(dir IN LISTS _test_folders)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# The README's table of library dependencies, the folders' includes and their CMake links agree,
+# with no cycle (scripts/check-layering.py; README "Layout and dependencies").
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layering COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/scripts/check-layering.py"
+                               "${PROJECT_SOURCE_DIR}")
