@@ -154,8 +154,8 @@ TEST(PcdFile, ReadNamesTheFile) {
 }
 
 TEST(PcdReal, MosdSceneHasLabelsAndColours) {
-  const std::filesystem::path f = "/work/shared/data/mosd/learn0.pcd";
-  if (!std::filesystem::exists(f)) GTEST_SKIP() << "shared mOSD data not present";
+  // The repo's copy of the mOSD scene (data/sample/README.md), so the test runs on a fresh clone.
+  const std::filesystem::path f = std::filesystem::path(IMDIAL_SOURCE_DIR) / "data/sample/scenes/learn0.pcd";
   auto r = read_pcd(f);
   ASSERT_TRUE(r.ok()) << r.error().str();
   EXPECT_EQ(r->width, 640);

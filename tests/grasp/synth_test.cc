@@ -72,7 +72,7 @@ TEST(Synth, HolesAndDropout) {
 }
 
 TEST(Synth, MeshesFromAssimpTestModels) {
-  if (!std::filesystem::exists(kModels)) GTEST_SKIP() << "assimp-testmodels not installed";
+  ASSERT_TRUE(std::filesystem::exists(kModels)) << "assimp-testmodels not installed (scripts/install-deps.sh installs it)";
   for (const char* f : {"OBJ/box.obj", "PLY/cube.ply", "STL/Wuson.stl", "glTF2/BoxTextured-glTF-Binary/BoxTextured.glb"}) {
     auto m = load_mesh(kModels / f);
     ASSERT_TRUE(m.ok()) << f << ": " << m.error().str();
@@ -88,7 +88,7 @@ TEST(Synth, MeshesFromAssimpTestModels) {
 }
 
 TEST(Synth, MalformedMeshesGiveErrors) {
-  if (!std::filesystem::exists(kModels)) GTEST_SKIP() << "assimp-testmodels not installed";
+  ASSERT_TRUE(std::filesystem::exists(kModels)) << "assimp-testmodels not installed (scripts/install-deps.sh installs it)";
   for (const char* f : {"invalid/empty.obj", "invalid/malformed.obj", "invalid/empty.ply"}) {
     auto m = load_mesh(kModels / f);
     ASSERT_FALSE(m.ok()) << f;
