@@ -33,6 +33,10 @@
 #   --keep            keep the scratch folder (it is kept anyway when something differs)
 #   --timeout S       seconds one invocation may take (default 300)
 #   --list            print the cases (name and command; with --only, those it runs) and exit
+#   --expect FILE     the cases this change means to alter, one "NAME  reason" per line: shown
+#                     with their diff, marked expected, not failing the run; a listed case that is
+#                     identical, or that names no case, fails it (scripts/compare-outputs.expected
+#                     lists those of issue #17 against 89db9a9)
 set -uo pipefail
 
 repo="$(cd "$(dirname "$0")/.." && pwd)"
@@ -44,7 +48,7 @@ usage() {
 }
 die() { echo "compare-outputs: $*" >&2; exit 2; }
 
-base_rev="" only="" lines=40 keep=0 timeout_s=300 list=0
+base_rev="" only="" lines=40 keep=0 timeout_s=300 list=0 expect=""
 positional=()
 while (($#)); do
   case "$1" in
@@ -53,6 +57,7 @@ while (($#)); do
     --lines) (($# >= 2)) && [[ "$2" =~ ^[0-9]+$ ]] || usage; lines="$2"; shift 2 ;;
     --timeout) (($# >= 2)) && [[ "$2" =~ ^[0-9]+$ ]] || usage; timeout_s="$2"; shift 2 ;;
     --keep) keep=1; shift ;;
+    --expect) (($# >= 2)) && [[ -f "$2" ]] || die "--expect needs an existing file"; expect="$(cd "$(dirname "$2")" && pwd)/$(basename "$2")"; shift 2 ;;
     --list) list=1; shift ;;
     -h|--help) sed -n '2,35p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --) shift; positional+=("$@"); break ;;
@@ -248,7 +253,19 @@ for side in old new; do
 done
 
 for i in "${selected[@]}"; do printf '%s\t%s\n' "${names[$i]}" "${commands[$i]}"; done >"$work/cases.tsv"
-python3 "$repo/scripts/compare-report.py" "$work" "$work/cases.tsv" "$lines"
+report_args=("$work" "$work/cases.tsv" "$lines")
+if [[ -n "$expect" ]]; then
+  # Every listed name must be a case; only the selected ones go to the report (--only).
+  : >"$work/expected"
+  while IFS= read -r line || [[ -n "$line" ]]; do
+    entry="${line%%#*}"; read -r name _ <<<"$entry" || true
+    [[ -n "${name:-}" ]] || continue
+    [[ -n "${index_of[$name]+x}" ]] || die "$expect: '$name' names no case"
+    [[ -z "${chosen[${index_of[$name]}]:-}" ]] || printf '%s\n' "$entry" >>"$work/expected"
+  done <"$expect"
+  report_args+=("$work/expected")
+fi
+python3 "$repo/scripts/compare-report.py" "${report_args[@]}"
 rc=$?
 ((rc == 0 || rc == 1)) || die "compare-report.py failed (exit $rc); the results are in $work"
 echo "compare-outputs: old side $(side_seconds old) s, new side $(side_seconds new) s" >&2

@@ -1,13 +1,17 @@
 #!/usr/bin/env python3
 """The diff step of scripts/compare-outputs.sh: compares the old and the new side of each case.
 
-usage: compare-report.py WORK CASES_TSV LINES
+usage: compare-report.py WORK CASES_TSV LINES [EXPECTED]
 
 WORK holds old/ and new/, each with meta/NAME/{exit,stdout,stderr,files} and tree/cases/NAME/
 (and tree/in, tree/tmp, tree/home: what was written outside the case folders). CASES_TSV has one
 "NAME<TAB>COMMAND" line per case, in order. For each case that differs: its command and at most
 LINES lines of diff (long lines shown around their first difference). Then the summary line
 "N invocations, K differ". Exit 0 when nothing differs, 1 otherwise.
+
+EXPECTED (optional) lists the cases a change means to alter, one "NAME  reason" per line (#
+comments): they are still shown with their diff, marked expected, and do not fail the run; a
+listed case that does not differ, or names no case, fails it (the list must stay true).
 """
 import difflib
 import os
@@ -127,13 +131,28 @@ def tree_diff(old_root, new_root, label):
     return out
 
 
+def read_expected(path):
+    """NAME -> reason from an expectations file."""
+    out = {}
+    for number, line in enumerate(open(path, encoding="utf-8"), 1):
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        name, _, reason = line.partition(" ")
+        if not reason.strip():
+            sys.exit(f"{path}:{number}: expected 'NAME  reason', got '{line}'")
+        out[name] = reason.strip()
+    return out
+
+
 def main():
-    if len(sys.argv) != 4:
+    if len(sys.argv) not in (4, 5):
         sys.exit(__doc__.strip().splitlines()[2])
     work, cases_tsv, limit = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    expected = read_expected(sys.argv[4]) if len(sys.argv) == 5 else {}
     cases = [line.rstrip("\n").split("\t", 1) for line in open(cases_tsv, encoding="utf-8") if line.strip()]
     old, new = os.path.join(work, "old"), os.path.join(work, "new")
-    differ = 0
+    differ, as_expected, stale = 0, 0, []
     for name, command in cases:
         lines = []
         for what in ("exit", "stdout", "stderr", "files"):
@@ -144,9 +163,15 @@ def main():
                     [f"exit code: {da.decode().strip()} in old, {db.decode().strip()} in new"]
         lines += tree_diff(os.path.join(old, "tree", "cases", name), os.path.join(new, "tree", "cases", name), "$OUT")
         if not lines:
+            if name in expected:
+                stale.append(name)
             continue
         differ += 1
-        print(f"=== {name} differs: {command}")
+        if name in expected:
+            as_expected += 1
+            print(f"=== {name} differs, as expected ({expected[name]}): {command}")
+        else:
+            print(f"=== {name} differs: {command}")
         print("\n".join(lines[:limit]))
         if len(lines) > limit:
             print(f"... ({len(lines) - limit} more lines)")
@@ -156,8 +181,16 @@ def main():
     if outside:
         print("=== files outside the case folders differ (inputs, TMPDIR or HOME)")
         print("\n".join(outside[:limit]))
-    print(f"{len(cases)} invocations, {differ} differ" + (" (and files outside the case folders)" if outside else ""))
-    return 1 if differ or outside else 0
+    names = {name for name, _ in cases}
+    for name in sorted(set(expected) - names):
+        print(f"=== {name} is listed as expected to differ, but no case has that name")
+    for name in stale:
+        print(f"=== {name} is listed as expected to differ, but it is identical")
+    print(f"{len(cases)} invocations, {differ} differ" + (f" ({as_expected} of them as expected)" if expected else "")
+          + (" (and files outside the case folders)" if outside else ""))
+    # With --only, cases outside the selection are not stale; the caller passes only the chosen ones.
+    unexpected = differ - as_expected
+    return 1 if unexpected or outside or stale or (set(expected) - names) else 0
 
 
 if __name__ == "__main__":
