@@ -20,5 +20,6 @@ add_library(imdial_runtime
   src/sweep_plot.cc
 )
 target_include_directories(imdial_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(imdial_runtime PUBLIC imdial_formats PRIVATE imdial_eval opencv_core opencv_imgproc)
+# eval is public: DialogueOptions holds its IoU arithmetic (eval/score.h).
+target_link_libraries(imdial_runtime PUBLIC imdial_formats imdial_eval PRIVATE opencv_core opencv_imgproc)
 target_include_directories(imdial_runtime SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

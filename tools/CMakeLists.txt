@@ -11,6 +11,7 @@ add_executable(imdial
   main.cc
   commands.cc
   runtime_options.cc
+  scoring_options.cc
   cmd_convert.cc
   cmd_ingest.cc
   cmd_labelstudio.cc

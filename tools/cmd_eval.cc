@@ -4,6 +4,7 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "scoring_options.h"
 #include "imdial/eval/evaluate.h"
 #include "imdial/formats/atomic_file.h"
 
@@ -13,7 +14,7 @@ int run_eval(int argc, char** argv) {
   eval::EvalOptions o;
   std::vector<std::string> files;
   std::string format = "text";  // the report's format has no options struct: this is its default
-  std::string efficiency, output;
+  std::string efficiency, iou, output;
   CommandApp app("eval",
                  "Score predictions (eval/PREDICTIONS.md; runtime traces are valid predictions) against an "
                  "IM-Dial dataset: Acc@tau, upper bound per round count, communicative efficiency, with counts, "
@@ -34,6 +35,7 @@ int run_eval(int argc, char** argv) {
   app.add_option("--efficiency", efficiency,
                  choices_help("dialogue end: paper (IoU > 0.5, default) or reference (IoU >= 0.5)", o.efficiency, eval::parse_hit_rule))
       ->check(CLI::IsMember({"paper", "reference"}));
+  add_iou_option(app, iou, o.iou);
   app.add_flag("--lenient", o.lenient, "count malformed lines as missing predictions instead of failing (exit 1)");
   app.add_option("--viz", o.viz_dir, "write one PNG per dialogue and index.html (failures first) into DIR");
   add_option_with_default(app, "--viz-tau", o.viz_tau, "threshold that makes a dialogue a failure in --viz (default {})");
@@ -41,6 +43,7 @@ int run_eval(int argc, char** argv) {
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   for (const auto& f : files) o.predictions.emplace_back(f);
   if (int rc = parse_if_given(app, "--efficiency", efficiency, eval::parse_hit_rule, o.efficiency); rc >= 0) return rc;
+  if (int rc = apply_iou_option(app, iou, o.iou); rc >= 0) return rc;
   auto fmt = eval::parse_report_format(format);
   if (!fmt) return report_error(fmt.error());
   // The paper's Table 1 is methods x splits: LaTeX always breaks down by split.

@@ -11,9 +11,9 @@ namespace imdial::tools {
 
 int run_run(int argc, char** argv) {
   runtime::RunOptions o;
-  std::string method, strategy;  // parsed when given
+  std::string method;  // parsed when given
+  DialogueFlags flags;
   double stop_at = 0;
-  bool no_merge = false;
   OutputFormat format = OutputFormat::kText;
   CommandApp app("run",
                  "Run PROGrasp's pragmatic inference (Algorithm 1) or an ablation on every record of an IM-Dial "
@@ -25,12 +25,8 @@ int run_run(int argc, char** argv) {
                  choices_help("prograsp (default) | silent | literal | aint-only | gdh", o.dialogue.method, runtime::parse_method));
   add_option_with_default(app, "--rounds,-T", o.dialogue.rounds, "rounds T (default {}; the reference notebook uses 2)");
   add_option_with_default(app, "--lambda", o.dialogue.lambda, "rationality lambda in [0, 1] (default {})");
-  app.add_option("--strategy", strategy,
-                 choices_help("question region: random (default, the paper) | top | infogain", o.dialogue.strategy,
-                              runtime::parse_strategy));
+  add_dialogue_flags(app, flags, o.dialogue, "question region: random (default, the paper) | top | infogain");
   add_option_with_default(app, "--seed", o.dialogue.seed, "seed (default {})");
-  add_option_with_default(app, "--merge-iou", o.dialogue.merge_iou, "merge a proposal into a candidate with IoU >= this (default {})");
-  app.add_flag("--no-merge", no_merge, "append every proposal, duplicates included (the reference)");
   app.add_option("--stop-at", stop_at, "stop asking once the top posterior reaches P");
   app.add_option("--id", o.id, "run only this record");
   app.add_option("--record", o.record, "also write the module trips here (replay with --modules recorded:FILE)");
@@ -40,7 +36,7 @@ int run_run(int argc, char** argv) {
   add_format_option(app, format);
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   if (int rc = parse_if_given(app, "--method", method, runtime::parse_method, o.dialogue.method); rc >= 0) return rc;
-  if (int rc = apply_dialogue_flags(app, strategy, no_merge, o.dialogue); rc >= 0) return rc;
+  if (int rc = apply_dialogue_flags(app, flags, o.dialogue); rc >= 0) return rc;
   if (app.count("--stop-at")) o.dialogue.stop_at = stop_at;
   // A person answers: draw the dialogue for them too.
   if (!o.id.empty() && o.draw.empty() && !runtime::is_simulated_user(o.user)) {

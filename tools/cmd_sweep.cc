@@ -13,8 +13,7 @@ int run_sweep(int argc, char** argv) {
   runtime::SweepOptions o;
   // The grid as text (SweepOptions holds it parsed): the paper's Figure 4 by default.
   std::string lambdas = "0:1:0.1", rounds = "1,2,3";
-  std::string strategy;  // parsed when given
-  bool no_merge = false;
+  DialogueFlags flags;
   CommandApp app("sweep",
                  "Run PROGrasp over a grid of lambda x T (in parallel) and write the traces, DIR/sweep.csv and "
                  "DIR/sweep.png: Acc@tau against lambda per T, with each T's upper bound (the paper's Figure 4).");
@@ -25,9 +24,8 @@ int run_sweep(int argc, char** argv) {
   add_option_with_default(app, "--jobs,-j", o.jobs, "parallel jobs (default {})");
   add_option_with_default(app, "--tau", o.tau, "IoU threshold of the plotted accuracy (default {})");
   add_user_options(app, o.user, o.oracle_hint, runtime::simulated_user_names());
-  app.add_option("--strategy", strategy, choices_help("random (default) | top | infogain", o.dialogue.strategy, runtime::parse_strategy));
+  add_dialogue_flags(app, flags, o.dialogue, "random (default) | top | infogain");
   add_option_with_default(app, "--seed", o.dialogue.seed, "seed (default {})");
-  app.add_flag("--no-merge", no_merge, "append every proposal (the reference)");
   add_timeout_option(app, o.timeout_seconds);
   app.add_option("-o,--output", o.output_dir, "output folder")->required();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
@@ -40,7 +38,7 @@ int run_sweep(int argc, char** argv) {
     if (v != std::floor(v)) return report_error(make_error("round counts are integers", "--rounds"));
     o.rounds.push_back(static_cast<int>(v));
   }
-  if (int rc = apply_dialogue_flags(app, strategy, no_merge, o.dialogue); rc >= 0) return rc;
+  if (int rc = apply_dialogue_flags(app, flags, o.dialogue); rc >= 0) return rc;
   auto rows = runtime::sweep(o);
   if (!rows) return report_error(rows.error());
   std::cout << "ran " << rows->size() << " grid points; wrote " << (o.output_dir / "sweep.csv").string() << " and "

@@ -4,11 +4,14 @@
 # dialogues), so the split is repeated with 5 seeds ('tea box' held out for test-unseen, as in
 # the demo): each seed trains the baseline on its train split and runs on its val + test-unseen
 # dialogues, and the table sums the hits over the 5 held-out sets.
-# usage: bench/runtime/compare_on_sample.sh [BUILD_DIR] [OUT_DIR]
+# usage: bench/runtime/compare_on_sample.sh [BUILD_DIR] [OUT_DIR] [RUN OPTIONS...]
+# RUN OPTIONS go to every `imdial run`, e.g. `--merge-iou 0.9` for the table with merging.
 set -eu
 here="$(cd "$(dirname "$0")/../.." && pwd)"
 B=${1:-$here/build}/tools/imdial
 OUT=${2:-$here/out/runtime-sample}
+shift 2 2>/dev/null || shift $#
+RUN_OPTIONS="$*"
 rm -rf "$OUT"
 mkdir -p "$OUT"
 S="$here/data/sample"
@@ -22,7 +25,8 @@ compare() {
   local D=$1 tag=$2 T=$3 s
   shift 3
   for s in random top infogain; do
-    "$B" run "$D/eval.imdial.jsonl" --modules "baseline:$D/model.json" --user oracle --rounds $T "$@" \
+    # shellcheck disable=SC2086 # RUN_OPTIONS are words
+    "$B" run "$D/eval.imdial.jsonl" --modules "baseline:$D/model.json" --user oracle --rounds $T $RUN_OPTIONS "$@" \
       --strategy $s --seed 7 -o "$D/$tag-T$T-$s.jsonl" >/dev/null 2>&1
     trips=$(grep -o '"trips":[0-9]*' "$D/$tag-T$T-$s.jsonl" | awk -F: '{t += $2} END {print t}')
     echo "$tag,$T,$s,trips,$trips" >> "$OUT/rows.csv"

@@ -65,7 +65,7 @@ void BM_RuntimeOverhead(benchmark::State& state) {
   DialogueOptions o;
   o.rounds = 3;
   o.strategy = static_cast<Strategy>(state.range(0));
-  o.merge = state.range(1) != 0;
+  if (state.range(1) != 0) o.merge_iou = 0.9;
   std::size_t trips = 0, cands = 0;
   for (auto _ : state) {
     auto t = run_dialogue(rec, scene, backend, user.get(), o);
@@ -75,7 +75,7 @@ void BM_RuntimeOverhead(benchmark::State& state) {
     cands = 0;
     for (const auto& r : t->rounds) cands += 2 * r.candidates.size() + 2;
   }
-  state.SetLabel(std::string(to_string(o.strategy)) + (o.merge ? " merge" : " no-merge") + " T=3");
+  state.SetLabel(std::string(to_string(o.strategy)) + (o.merge_iou ? " merge" : " no-merge") + " T=3");
   state.counters["trips"] = static_cast<double>(trips);
   state.counters["ref_calls"] = static_cast<double>(cands);
 }

@@ -117,6 +117,7 @@ EvalResult Evaluator::finish(std::vector<std::string> files) {
   report.bootstrap = o.bootstrap;
   report.seed = o.seed;
   report.efficiency = o.efficiency;
+  report.iou = o.iou;
   report.methods = methods_;
   report.method_settings = method_settings_;
 

@@ -73,7 +73,7 @@ class Evaluator {
     if (out.record) {
       hint = *out.record + 1;
       if (p.rounds.size() <= PredictionScore::kMaxRounds)
-        out.scored = score_prediction(p, targets_[*out.record].box, o_.thresholds, o_.efficiency);
+        out.scored = score_prediction(p, targets_[*out.record].box, o_.thresholds, o_.efficiency, o_.iou);
     }
     return out;
   }

@@ -62,6 +62,16 @@ std::string rule_text(HitRule r) {
   return r == HitRule::kPaper ? "IoU > 0.5 (paper)" : "IoU >= 0.5 with overlap (reference code)";
 }
 
+// The scoring settings, printed in every report: the hit rule of Acc@tau and the upper bound,
+// the efficiency rule, and the IoU arithmetic (eval/README.md, "Settings").
+std::string iou_text(IouArithmetic a) {
+  return a == IouArithmetic::kFloat32 ? "IoU in float32 (the reference's arithmetic)" : "IoU in double (--iou double)";
+}
+std::string scoring_text(const Report& rep) {
+  return "hit: IoU >= tau with overlap (reference code); " + iou_text(rep.iou) + "; dialogue end: " +
+         rule_text(rep.efficiency);
+}
+
 // A table rendered as aligned text or as markdown.
 struct Table {
   std::vector<std::string> header;
@@ -106,7 +116,11 @@ std::string render_human(const Report& rep, bool md) {
   out += md ? "\n\n" : "\n";
   out += "95% Wilson intervals";
   if (rep.bootstrap > 0) out += "; percentile bootstrap, " + std::to_string(rep.bootstrap) + " resamples, seed " + std::to_string(rep.seed);
-  out += "\n";
+  out += md ? "\n\n" : "\n";
+  out += "scoring: " + scoring_text(rep) + "\n";
+  // What each method ran with (a trace's settings: T, lambda, strategy, seed, merging, IoU, ...).
+  for (std::size_t m = 0; m < rep.methods.size(); ++m)
+    if (!rep.method_settings[m].empty()) out += (md ? "\n" : "") + rep.methods[m] + " settings: " + rep.method_settings[m] + "\n";
 
   heading("Accuracy (Acc@tau: the final box hits r*; counts, percentage, 95% interval)");
   Table acc;
@@ -233,6 +247,8 @@ void fill_count(CsvRow& r, const Count& c) {
 
 std::string render_csv(const Report& rep) {
   std::string out = std::string(kCsvHeader) + "\n";
+  out += CsvRow{.kind = "setting", .metric = "iou", .value = std::string(to_string(rep.iou))}.str();
+  out += CsvRow{.kind = "setting", .metric = "efficiency_rule", .value = std::string(to_string(rep.efficiency))}.str();
   for (const GroupRow& g : rep.rows) {
     CsvRow m = group_row(g, "missing");
     m.k = std::to_string(g.missing);
@@ -324,7 +340,7 @@ std::string render_json(const Report& rep) {
   w.end_array().key("records").value(rep.records).key("thresholds").begin_array();
   for (double t : rep.thresholds) w.value(t);
   w.end_array().key("bootstrap").value(rep.bootstrap).key("seed").value(static_cast<std::int64_t>(rep.seed));
-  w.key("efficiency_rule").value(to_string(rep.efficiency));
+  w.key("efficiency_rule").value(to_string(rep.efficiency)).key("iou").value(to_string(rep.iou));
   w.key("methods").begin_array();
   for (std::size_t m = 0; m < rep.methods.size(); ++m) {
     w.begin_object().key("name").value(rep.methods[m]);
@@ -452,6 +468,7 @@ std::string render_latex(const Report& rep) {
   std::string out;
   out += "% imdial eval: " + tex_escape(rep.dataset) + ", " + std::to_string(rep.records) + " dialogues. ";
   out += "Needs booktabs and multirow.\n";
+  out += "% scoring: " + scoring_text(rep) + "\n";
   out += "\\begin{table*}[t]\n  \\centering\n";
   out += "  \\caption{\\textnormal{\\textbf{Results on the offline experiments.}}}\n";
   out += "  \\begin{tabular}{l" + std::string(K * splits.size(), 'c') + "}\n    \\toprule\n";

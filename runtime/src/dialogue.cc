@@ -47,7 +47,7 @@ Result<Strategy> parse_strategy(std::string_view text) {
 Status DialogueOptions::check() const {
   if (rounds < 1) return make_error("at least one round is needed", "--rounds");
   if (!(lambda >= 0 && lambda <= 1)) return make_error("lambda must be in [0, 1]", "--lambda");
-  if (merge && !(merge_iou > 0 && merge_iou <= 1)) return make_error("the merge IoU must be in (0, 1]", "--merge-iou");
+  if (merge_iou && !(*merge_iou > 0 && *merge_iou <= 1)) return make_error("the merge IoU must be in (0, 1]", "--merge-iou");
   if (stop_at && !(*stop_at > 0 && *stop_at <= 1)) return make_error("--stop-at must be in (0, 1]", "--stop-at");
   return {};
 }
@@ -76,18 +76,18 @@ ModuleCall propose_call(const Dialogue& d) {
   return c;
 }
 
-// The candidate set after a round's proposals: R grows by the proposed boxes (merged into a
-// candidate they overlap with IoU >= merge_iou when merging is on; plain append as the reference
-// otherwise), each new one with its VG score. Returns the indices proposed this round.
+// The candidate set after a round's proposals: R grows by the proposed boxes (plain append as the
+// reference; merged into a candidate they overlap with IoU >= merge_iou when that is set), each
+// new one with its VG score. Returns the indices proposed this round.
 std::vector<int> add_proposals(const ModuleResult& proposal, const DialogueOptions& o, std::vector<Box>& R,
                                std::vector<double>& V, std::vector<bool>& asked_before) {
   std::vector<int> proposed;
   for (std::size_t i = 0; i < proposal.boxes.size(); ++i) {
     const Box& b = proposal.boxes[i];
     int at = -1;
-    if (o.merge)
+    if (o.merge_iou)
       for (std::size_t j = 0; j < R.size() && at < 0; ++j)
-        if (iou(b, R[j]) >= o.merge_iou) at = static_cast<int>(j);
+        if (iou(b, R[j]) >= *o.merge_iou) at = static_cast<int>(j);
     if (at < 0) {
       at = static_cast<int>(R.size());
       R.push_back(b);
@@ -209,7 +209,8 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
     std::vector<std::optional<Box>> predictions;
     for (const RoundTrace& r : trace.rounds)
       if (r.best >= 0) predictions.push_back(r.candidates[r.best]);
-    if (auto k = eval::ending_round(predictions, *trace.target)) trace.first_hit_round = *k;
+    if (auto k = eval::ending_round(predictions, *trace.target, eval::kDefaultEfficiencyRule, o.iou))
+      trace.first_hit_round = *k;
   }
   return trace;
 }
@@ -268,8 +269,9 @@ std::string format_trace(const Trace& t, const std::vector<std::pair<std::string
   w.key("settings").begin_object().key("lambda").value(o.effective_lambda()).key("rounds").value(o.rounds);
   w.key("strategy").value(to_string(o.strategy)).key("seed").value(static_cast<std::int64_t>(o.seed));
   w.key("merge_iou");
-  if (o.merge) w.value(o.merge_iou);
+  if (o.merge_iou) w.value(*o.merge_iou);
   else w.null();
+  w.key("iou").value(eval::to_string(o.iou));
   w.key("stop_at");
   if (o.stop_at) w.value(*o.stop_at);
   else w.null();

@@ -63,7 +63,7 @@ Result<RunSummary> run(const RunOptions& o) {
     summary.trips += trace->trips;
     if (trace->target) {
       ++summary.with_target;
-      if (eval::accuracy_hit(trace->box, *trace->target, 0.5)) ++summary.hits;
+      if (eval::accuracy_hit(trace->box, *trace->target, 0.5, eval::HitRule::kReference, o.dialogue.iou)) ++summary.hits;
     }
     last = std::move(*trace);
   }

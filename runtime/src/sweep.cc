@@ -106,8 +106,10 @@ Result<std::vector<SweepRow>> sweep(const SweepOptions& o) {
         lines += format_trace(*t, {{"modules", o.modules}, {"user", o.user}}) + "\n";
         if (!t->target) continue;
         ++n;
-        if (eval::accuracy_hit(t->box, *t->target, o.tau)) ++hits;
-        if (!t->rounds.empty() && eval::upper_bound_hit(t->rounds.back().candidates, *t->target, o.tau)) ++bound;
+        const eval::HitRule rule = eval::HitRule::kReference;
+        if (eval::accuracy_hit(t->box, *t->target, o.tau, rule, d.iou)) ++hits;
+        if (!t->rounds.empty() && eval::upper_bound_hit(t->rounds.back().candidates, *t->target, o.tau, rule, d.iou))
+          ++bound;
       }
       if (!err) {
         std::string name = "traces-T" + std::to_string(d.rounds) + "-lambda";

@@ -70,8 +70,25 @@ TEST_F(EvalCli, JsonOutputToAFile) {
   simdjson::dom::element doc = parser.parse(*text);
   simdjson::dom::element g = doc["groups"].at(0);
   EXPECT_EQ(int64_t(g["acc"].at(0)["k"]), 4);
-  EXPECT_EQ(int64_t(g["acc"].at(2)["k"]), 0);  // tau 1: IoU of identical boxes is 1 - 1e-8
+  // tau 1: identical boxes have IoU exactly 1 in the reference's float32 (the default).
+  EXPECT_EQ(int64_t(g["acc"].at(2)["k"]), 4);
+  EXPECT_EQ(std::string_view(doc["iou"]), "float32");
   EXPECT_EQ(std::string_view(g["method"]), "x");
+  // --iou double: 1 - 1e-8, a miss at tau 1; the report says which arithmetic it used.
+  Outcome d = run(dir, "eval " + (dir / "p.jsonl").string() + " --dataset " + dataset +
+                       " --format json --thresholds 0.5,0.9,1 --iou double -o " + (dir / "double.json").string());
+  EXPECT_EQ(d.code, 0) << d.err;
+  auto dtext = read_file(dir / "double.json");
+  ASSERT_TRUE(dtext.ok());
+  simdjson::dom::parser dparser;
+  simdjson::dom::element ddoc = dparser.parse(*dtext);
+  EXPECT_EQ(int64_t(ddoc["groups"].at(0)["acc"].at(2)["k"]), 0);
+  EXPECT_EQ(std::string_view(ddoc["iou"]), "double");
+  // A bad value: one line naming the option and the choices, exit 2.
+  Outcome bad = run(dir, "eval " + (dir / "p.jsonl").string() + " --dataset " + dataset + " --iou half");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--iou"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("float32"), std::string::npos) << bad.err;
 }
 
 TEST_F(EvalCli, MalformedLinesExitTwoWithFileLineField) {

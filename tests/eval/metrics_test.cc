@@ -23,7 +23,35 @@ Report eval_ok(const std::vector<Record>& recs, const std::vector<Prediction>& p
   return r.report ? *r.report : Report{};
 }
 
-TEST(Accuracy, EdgeCasesFollowTheReferenceHitRule) {
+TEST(Accuracy, EdgeCasesFollowTheReferenceHitRuleInFloat32) {
+  // The default: the reference's float32 arithmetic (score_test.cc works each IoU by hand).
+  // One dialogue per case, all with the same target [0,0,10,10].
+  std::vector<Record> recs;
+  for (int i = 0; i < 7; ++i) recs.push_back(make_record("d" + std::to_string(i), Split::kVal, kTarget));
+  std::vector<Prediction> preds = {
+      make_prediction("d0", Box{0, 0, 10, 10}),   // identical: IoU 100 / fl(100 + 1e-6) = 1 exactly
+      make_prediction("d1", Box{10, 0, 20, 10}),  // touching edge: zero overlap width -> never a hit
+      make_prediction("d2", Box{5, 5, 5, 5}),     // zero-area box inside the target
+      make_prediction("d3", Box{0, 0, 10, 5}),    // IoU 50 / 100 = 0.5 exactly
+      make_prediction("d4", Box{1, 0, 10, 10}),   // IoU fl(90 / 100) = fl(0.9), the float tau 0.9
+      make_prediction("d5", std::nullopt),        // null: no prediction
+      // d6: missing
+  };
+  EvalOptions o;
+  o.thresholds = {0.1, 0.5, 0.9, 1.0};
+  Report rep = eval_ok(recs, preds, o);
+  EXPECT_EQ(rep.iou, IouArithmetic::kFloat32);
+  const GroupRow* all = rep.find("m");
+  ASSERT_NE(all, nullptr);
+  EXPECT_EQ(all->n, 7);
+  EXPECT_EQ(all->acc[0].k, 3);  // tau 0.1: d0, d3, d4
+  EXPECT_EQ(all->acc[1].k, 3);  // tau 0.5: d0, d3 (the tie hits), d4
+  EXPECT_EQ(all->acc[2].k, 2);  // tau 0.9: d0, d4 (the tie hits)
+  EXPECT_EQ(all->acc[3].k, 1);  // tau 1.0: the identical box
+}
+
+TEST(Accuracy, EdgeCasesInDoubleArithmetic) {
+  // --iou double: every step in double, so the reference's + 1e-6 always counts.
   // One dialogue per case, all with the same target [0,0,10,10].
   std::vector<Record> recs;
   for (int i = 0; i < 7; ++i) recs.push_back(make_record("d" + std::to_string(i), Split::kVal, kTarget));
@@ -37,6 +65,7 @@ TEST(Accuracy, EdgeCasesFollowTheReferenceHitRule) {
       // d6: missing
   };
   EvalOptions o;
+  o.iou = IouArithmetic::kDouble;
   o.thresholds = {0.1, 0.5, 0.9, 1.0};
   Report rep = eval_ok(recs, preds, o);
   const GroupRow* all = rep.find("m");
@@ -59,13 +88,25 @@ TEST(Accuracy, EdgeCasesFollowTheReferenceHitRule) {
 
 TEST(Accuracy, IouExactlyAtTauIsAHit) {
   const Box pred{0, 0, 10, 4};  // inter 40, union 100
-  const double tau = iou(pred, kTarget);
   std::vector<Record> recs = {make_record("a", Split::kVal, kTarget)};
-  EvalOptions o;
-  o.thresholds = {tau, std::nextafter(tau, 1.0)};
-  Report rep = eval_ok(recs, {make_prediction("a", pred)}, o);
-  EXPECT_EQ(rep.find("m")->acc[0].k, 1);  // iou >= tau
-  EXPECT_EQ(rep.find("m")->acc[1].k, 0);  // one ulp above: miss
+  {
+    // float32: IoU fl(40 / 100) = fl(0.4); tau 0.4 casts to the same float, one float ulp above misses.
+    EvalOptions o;
+    o.thresholds = {0.4, std::nextafter(0.4f, 1.0f)};
+    Report rep = eval_ok(recs, {make_prediction("a", pred)}, o);
+    EXPECT_EQ(rep.find("m")->acc[0].k, 1);
+    EXPECT_EQ(rep.find("m")->acc[1].k, 0);
+  }
+  {
+    // double: tau at the double IoU hits, one double ulp above misses.
+    const double tau = iou(pred, kTarget);
+    EvalOptions o;
+    o.iou = IouArithmetic::kDouble;
+    o.thresholds = {tau, std::nextafter(tau, 1.0)};
+    Report rep = eval_ok(recs, {make_prediction("a", pred)}, o);
+    EXPECT_EQ(rep.find("m")->acc[0].k, 1);  // iou >= tau
+    EXPECT_EQ(rep.find("m")->acc[1].k, 0);  // one ulp above: miss
+  }
 }
 
 TEST(Accuracy, ZeroAreaTargetNeverHits) {

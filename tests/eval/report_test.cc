@@ -187,6 +187,26 @@ TEST(ReportText, CountsBesidePercentages) {
   EXPECT_NE(render_report(rep, ReportFormat::kMarkdown).find("|---"), std::string::npos);
 }
 
+// Every format says how it scored (eval/README.md, "Settings"), and text and md list what each
+// method ran with.
+TEST(ReportSettings, EveryFormatSaysTheScoring) {
+  Report rep = sample_report();
+  rep.method_settings[0] = R"({"rounds":3,"merge_iou":null})";
+  const std::string f32 = "IoU in float32 (the reference's arithmetic)";
+  for (ReportFormat f : {ReportFormat::kText, ReportFormat::kMarkdown, ReportFormat::kLatex}) {
+    const std::string text = render_report(rep, f);
+    EXPECT_NE(text.find("scoring: hit: IoU >= tau with overlap (reference code); " + f32), std::string::npos) << text;
+  }
+  EXPECT_NE(render_report(rep, ReportFormat::kText).find(rep.methods[0] + R"( settings: {"rounds":3,"merge_iou":null})"),
+            std::string::npos);
+  EXPECT_NE(render_report(rep, ReportFormat::kJson).find(R"("iou":"float32")"), std::string::npos);
+  EXPECT_NE(render_report(rep, ReportFormat::kCsv).find("setting,,,,,,iou,,,,,float32"), std::string::npos)
+      << render_report(rep, ReportFormat::kCsv).substr(0, 400);
+  rep.iou = IouArithmetic::kDouble;
+  EXPECT_NE(render_report(rep, ReportFormat::kText).find("IoU in double (--iou double)"), std::string::npos);
+  EXPECT_NE(render_report(rep, ReportFormat::kJson).find(R"("iou":"double")"), std::string::npos);
+}
+
 TEST(ReportLatex, PaperTable1AndTable3Layout) {
   const Report rep = sample_report();
   const std::string tex = render_report(rep, ReportFormat::kLatex);

@@ -22,22 +22,89 @@ TEST(IsHit, ZeroAreaBoxesNeverHit) {
   EXPECT_FALSE(is_hit({5, 0, 5, 10}, {0, 0, 10, 10}, 0.0));
 }
 
-TEST(IsHit, ThresholdIsInclusiveButEpsilonCounts) {
-  // inter 50, union 100: IoU = 50 / (100 + 1e-6), a hair below 0.5 -> a miss at 0.5, as in the reference.
-  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {0, 0, 10, 5}, 0.5));
+// The default arithmetic is the reference's float32 (score.h, IouArithmetic). Each case below is
+// worked by hand in float32: corners and areas are exact small integers; the union u = a_p + a_t -
+// inter is exact, and u + 1e-6 rounds back to u once half of u's ulp (2^(e-24) for u in [2^e,
+// 2^(e+1))) exceeds 1e-6, i.e. for u >= 32; below that the epsilon stays.
+TEST(IsHit, Float32TieAtHalfHits) {
+  // inter 100, u = 100 + 200 - 100 = 200 >= 32: IoU = 100 / 200 = 0.5 exactly; tau 0.5f = 0.5.
+  const ScoredOverlap s = scored_overlap({0, 0, 10, 10}, {0, 0, 10, 20}, IouArithmetic::kFloat32);
+  EXPECT_EQ(s.iou, 0.5);
+  EXPECT_TRUE(is_hit({0, 0, 10, 10}, {0, 0, 10, 20}, 0.5));
+  // The same in double: 100 / 200.000001 = 0.4999999975, a miss.
+  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {0, 0, 10, 20}, 0.5, HitRule::kReference, IouArithmetic::kDouble));
+  // inter 50, u = 100: 0.5 exactly in float32 (a hit); 50 / 100.000001 in double (a miss).
+  EXPECT_TRUE(is_hit({0, 0, 10, 10}, {0, 0, 10, 5}, 0.5));
+  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {0, 0, 10, 5}, 0.5, HitRule::kReference, IouArithmetic::kDouble));
+}
+
+TEST(IsHit, Float32TieAtNineTenthsHits) {
+  // inter 90, u = 100 + 90 - 90 = 100: IoU = fl(90 / 100) = fl(0.9) = 0.89999997615814208984375,
+  // and tau 0.9 is cast to the same float: a hit. In double 90 / 100.000001 < 0.9: a miss.
+  const ScoredOverlap s = scored_overlap({0, 0, 10, 9}, {0, 0, 10, 10}, IouArithmetic::kFloat32);
+  EXPECT_EQ(s.iou, 0.89999997615814208984375);
+  EXPECT_TRUE(is_hit({0, 0, 10, 9}, {0, 0, 10, 10}, 0.9));
+  EXPECT_FALSE(is_hit({0, 0, 10, 9}, {0, 0, 10, 10}, 0.9, HitRule::kReference, IouArithmetic::kDouble));
+}
+
+TEST(IsHit, Float32IdenticalBoxesHaveIouOneOnceTheUnionIsLarge) {
+  // [0,0,10,10] twice: u = 100, 100 + 1e-6 rounds to 100 (half an ulp of 100 is 3.8e-6): IoU 1,
+  // a hit at tau 1. In double 100 / 100.000001 < 1.
+  EXPECT_EQ(scored_overlap({0, 0, 10, 10}, {0, 0, 10, 10}, IouArithmetic::kFloat32).iou, 1.0);
+  EXPECT_TRUE(is_hit({0, 0, 10, 10}, {0, 0, 10, 10}, 1.0));
+  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {0, 0, 10, 10}, 1.0, HitRule::kReference, IouArithmetic::kDouble));
+  // [0,0,2,2] twice: u = 4 < 32, 4 + 1e-6 rounds to 4 + 2^-21 (ulp 2^-21 = 4.8e-7):
+  // IoU = fl(4 / 4.000000477) = 1 - 2^-22 < 1, a miss at tau 1 in float32 too.
+  EXPECT_EQ(scored_overlap({0, 0, 2, 2}, {0, 0, 2, 2}, IouArithmetic::kFloat32).iou, 1.0 - 0x1p-22);
+  EXPECT_FALSE(is_hit({0, 0, 2, 2}, {0, 0, 2, 2}, 1.0));
+}
+
+TEST(IsHit, Float32SmallUnionKeepsTheEpsilon) {
+  // inter 8, u = 8 + 16 - 8 = 16 < 32: 16 + 1e-6 rounds to 16 + 2^-19, IoU = fl(8 / 16.0000019)
+  // = 0.5 - 2^-24 < 0.5: a miss at 0.5 even in float32.
+  EXPECT_EQ(scored_overlap({0, 0, 4, 2}, {0, 0, 4, 4}, IouArithmetic::kFloat32).iou, 0.5 - 0x1p-24);
+  EXPECT_FALSE(is_hit({0, 0, 4, 2}, {0, 0, 4, 4}, 0.5));
+}
+
+TEST(IsHit, Float32ZeroWidthOverlapNeverHits) {
+  // Touching in x: width 0, IoU 0 >= 0 but no positive width: a miss at tau 0 in both rules.
+  const ScoredOverlap s = scored_overlap({0, 0, 10, 10}, {10, 0, 20, 10}, IouArithmetic::kFloat32);
+  EXPECT_EQ(s.width, 0.0);
+  EXPECT_EQ(s.iou, 0.0);
+  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {10, 0, 20, 10}, 0.0));
+  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {10, 0, 20, 10}, 0.0, HitRule::kPaper));
+}
+
+TEST(IsHit, DoubleThresholdIsInclusiveButEpsilonCounts) {
+  // --iou double: inter 50, union 100: IoU = 50 / (100 + 1e-6), a hair below 0.5 -> a miss at 0.5.
+  const IouArithmetic d = IouArithmetic::kDouble;
+  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {0, 0, 10, 5}, 0.5, HitRule::kReference, d));
   const double v = iou({0, 0, 10, 10}, {0, 0, 10, 5});
-  EXPECT_TRUE(is_hit({0, 0, 10, 10}, {0, 0, 10, 5}, v));  // IoU exactly at tau is a hit
+  EXPECT_TRUE(is_hit({0, 0, 10, 10}, {0, 0, 10, 5}, v, HitRule::kReference, d));  // IoU exactly at tau is a hit
 }
 
 TEST(IsHit, ThePapersRuleIsStrictlyGreater) {
   const Box target{0, 0, 10, 10};
   const Box half{0, 0, 10, 5};
+  // float32: IoU 0.5 exactly.
+  EXPECT_TRUE(is_hit(half, target, 0.5, HitRule::kReference));
+  EXPECT_FALSE(is_hit(half, target, 0.5, HitRule::kPaper));  // IoU == tau: not > tau
+  EXPECT_TRUE(is_hit(half, target, 0.49, HitRule::kPaper));
+  // double: the same at the double IoU.
+  const IouArithmetic d = IouArithmetic::kDouble;
   const double v = iou(half, target);
-  EXPECT_TRUE(is_hit(half, target, v, HitRule::kReference));
-  EXPECT_FALSE(is_hit(half, target, v, HitRule::kPaper));  // IoU == tau: not > tau
-  EXPECT_TRUE(is_hit(half, target, v - 1e-12, HitRule::kPaper));
+  EXPECT_TRUE(is_hit(half, target, v, HitRule::kReference, d));
+  EXPECT_FALSE(is_hit(half, target, v, HitRule::kPaper, d));
+  EXPECT_TRUE(is_hit(half, target, v - 1e-12, HitRule::kPaper, d));
   // Touching boxes: IoU 0 > 0 is false as well, so at tau 0 both rules miss.
-  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {10, 0, 20, 10}, 0.0, HitRule::kPaper));
+  EXPECT_FALSE(is_hit({0, 0, 10, 10}, {10, 0, 20, 10}, 0.0, HitRule::kPaper, d));
+}
+
+TEST(IouArithmetic, NamesReadBack) {
+  for (IouArithmetic a : {IouArithmetic::kFloat32, IouArithmetic::kDouble})
+    EXPECT_EQ(*parse_iou_arithmetic(to_string(a)), a);
+  EXPECT_EQ(kDefaultIouArithmetic, IouArithmetic::kFloat32);
+  EXPECT_EQ(parse_iou_arithmetic("half").error().message, "unknown IoU arithmetic 'half' (float32, double)");
 }
 
 TEST(HitRule, NamesReadBack) {
@@ -49,7 +116,8 @@ TEST(Accuracy, NoPredictionIsAMiss) {
   const Box target{0, 0, 10, 10};
   EXPECT_FALSE(accuracy_hit(std::nullopt, target, 0.1));
   EXPECT_TRUE(accuracy_hit(Box{0, 0, 10, 9}, target, 0.5));
-  EXPECT_FALSE(accuracy_hit(Box{0, 0, 10, 9}, target, 0.9));  // IoU 90 / 100.000001
+  EXPECT_TRUE(accuracy_hit(Box{0, 0, 10, 9}, target, 0.9));  // float32: fl(90 / 100) = fl(0.9)
+  EXPECT_FALSE(accuracy_hit(Box{0, 0, 10, 9}, target, 0.9, HitRule::kReference, IouArithmetic::kDouble));
 }
 
 TEST(UpperBound, SomeCandidateHits) {

@@ -2,6 +2,8 @@
 // PCL 1.13 crashes on or silently accepts, each with its exact one-line error.
 #include <gtest/gtest.h>
 
+#include "support/test_support.h"
+
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -39,7 +41,7 @@ void expect_same(const OrganizedCloud& a, const OrganizedCloud& b) {
   EXPECT_EQ(a.labels, b.labels);
 }
 
-class PcdRoundTrip : public testing::TestWithParam<std::tuple<PcdEncoding, bool, bool>> {};
+class PcdRoundTrip : public ::testing::TestWithParam<std::tuple<PcdEncoding, bool, bool>> {};
 
 TEST_P(PcdRoundTrip, WriteThenRead) {
   const auto [enc, colors, labels] = GetParam();
@@ -51,8 +53,8 @@ TEST_P(PcdRoundTrip, WriteThenRead) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, PcdRoundTrip,
-                         testing::Combine(testing::Values(PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed),
-                                          testing::Bool(), testing::Bool()));
+                         ::testing::Combine(::testing::Values(PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed),
+                                          ::testing::Bool(), ::testing::Bool()));
 
 std::string header(std::string fields, std::string size, std::string type, int w, int h, std::string data,
                    std::string points = "") {
@@ -143,7 +145,8 @@ TEST(PcdMalformed, BadCompressedPayload) {
 }
 
 TEST(PcdFile, ReadNamesTheFile) {
-  const auto dir = std::filesystem::path(testing::TempDir()) / "pcd_file";
+  const ::imdial::testing::TempDir tmp;  // per process: concurrent test runs must not share paths
+  const auto dir = tmp / "pcd_file";
   std::filesystem::create_directories(dir);
   ASSERT_TRUE(write_pcd(dir / "c.pcd", small_cloud(true, true), PcdEncoding::kBinaryCompressed).ok());
   auto r = read_pcd(dir / "c.pcd");

@@ -1,6 +1,8 @@
 // Replay and replay-bench: library calls on synthetic scenes, and the real binary end to end.
 #include <gtest/gtest.h>
 
+#include "support/test_support.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,8 +17,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// One folder per process (concurrent test runs must not share paths), removed at exit.
 fs::path temp(const std::string& name) {
-  const fs::path d = fs::path(testing::TempDir()) / ("grasp_" + name);
+  static const ::imdial::testing::TempDir base;
+  const fs::path d = base / ("grasp_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -35,7 +39,7 @@ struct CliRun {
   std::string out, err;
 };
 CliRun run(const std::string& args) {
-  const fs::path o = fs::path(testing::TempDir()) / "grasp_cli_out", e = fs::path(testing::TempDir()) / "grasp_cli_err";
+  const fs::path io = temp("cli_io"), o = io / "out", e = io / "err";
   const int status = std::system((std::string(IMDIAL_BINARY) + " " + args + " >" + o.string() + " 2>" + e.string()).c_str());
   return {WEXITSTATUS(status), *read_file(o), *read_file(e)};
 }

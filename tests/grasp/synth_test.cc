@@ -1,6 +1,8 @@
 // Scene synthesis: exact geometry, noise model, meshes from assimp-testmodels.
 #include <gtest/gtest.h>
 
+#include "support/test_support.h"
+
 #include <filesystem>
 
 #include "imdial/formats/atomic_file.h"
@@ -100,7 +102,8 @@ TEST(Synth, MalformedMeshesGiveErrors) {
 }
 
 TEST(Synth, WriteSceneFiles) {
-  const auto dir = std::filesystem::path(testing::TempDir()) / "synth_write";
+  const ::imdial::testing::TempDir tmp;  // per process: concurrent test runs must not share paths
+  const auto dir = tmp / "synth_write";
   auto s = preset_scene("stacked");
   const RenderedScene r = render_scene(*s);
   ASSERT_TRUE(write_scene(r, s->camera, dir).ok());

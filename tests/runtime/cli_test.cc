@@ -52,12 +52,43 @@ TEST(Cli, BadInputIsOneLineAndExitTwo) {
                                    "run " + val + " --modules baseline:" + (dir / "missing.json").string() + " -o x.jsonl",
                                    "run " + val + " --modules baseline:m --lambda 2 -o x.jsonl",
                                    "run " + val + " --modules baseline:m --strategy best -o x.jsonl",
+                                   "run " + val + " --modules baseline:m --merge-iou 0.9 --no-merge -o x.jsonl",
+                                   "run " + val + " --modules baseline:m --iou half -o x.jsonl",
+                                   "sweep " + val + " --modules baseline:m --iou half -o " + (dir / "x.jsonl").string(),
                                    "run " + val + " --modules process:false -o x.jsonl"}) {
     std::string out = run_binary(args, &rc);
     EXPECT_EQ(rc, 2) << args << ": " << out;
     EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << args << ": " << out;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "x.jsonl"));
+}
+
+// The paper's setting by default, printed in every trace: no merging (the reference appends
+// every proposal), the reference's float32 IoU; each departure is a named switch.
+TEST(Cli, TracesSayTheSettingsAndTheDefaultsAreTheReferences) {
+  auto dir = make_temp_dir();
+  int rc = -1;
+  std::string out = run_binary("train-baseline --write-synthetic " + dir.string() + " --train-count 60 --val-count 4", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  const std::string model = (dir / "model.json").string(), val = (dir / "val.imdial.jsonl").string();
+  out = run_binary("train-baseline " + (dir / "train.imdial.jsonl").string() + " -o " + model, &rc);
+  ASSERT_EQ(rc, 0) << out;
+  auto settings_of = [&](const std::string& flags) {
+    const auto traces = dir / "t.jsonl";
+    std::string o = run_binary("run " + val + " --modules baseline:" + model + " " + flags + " -o " + traces.string(), &rc);
+    EXPECT_EQ(rc, 0) << flags << ": " << o;
+    auto read = read_file(traces);
+    const std::string text = read.ok() ? *read : std::string();
+    const auto at = text.find("\"settings\":");
+    return at == std::string::npos ? std::string() : text.substr(at, text.find('}', at) - at + 1);
+  };
+  const std::string defaults = settings_of("");
+  EXPECT_NE(defaults.find("\"merge_iou\":null"), std::string::npos) << defaults;
+  EXPECT_NE(defaults.find("\"iou\":\"float32\""), std::string::npos) << defaults;
+  EXPECT_EQ(settings_of("--no-merge"), defaults);
+  const std::string merged = settings_of("--merge-iou 0.9 --iou double");
+  EXPECT_NE(merged.find("\"merge_iou\":0.9"), std::string::npos) << merged;
+  EXPECT_NE(merged.find("\"iou\":\"double\""), std::string::npos) << merged;
 }
 
 TEST(Cli, TerminalDialogueDrawsTheScene) {

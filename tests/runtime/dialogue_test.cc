@@ -123,17 +123,75 @@ TEST(Dialogue, MethodsReproduceTheAblations) {
 
 TEST(Dialogue, CandidatesAccumulateMergedByIouOrAppendedAsTheReference) {
   Fixture f;
-  Trace merged = f.run(with(Method::kPrograsp, 3));
+  DialogueOptions m = with(Method::kPrograsp, 3);
+  m.merge_iou = 0.9;
+  Trace merged = f.run(m);
   ASSERT_EQ(merged.rounds.size(), 3u);
   EXPECT_EQ(merged.rounds[2].candidates.size(), 3u);  // A2 merged into A
   EXPECT_EQ(merged.rounds[1].proposed, std::vector<int>{0});
   Fixture g;
-  DialogueOptions o = with(Method::kPrograsp, 3);
-  o.merge = false;
+  DialogueOptions o = with(Method::kPrograsp, 3);  // the default: no merging, as the reference
+  EXPECT_FALSE(o.merge_iou.has_value());
   Trace appended = g.run(o);
   EXPECT_EQ(appended.rounds[1].candidates.size(), 4u);
   EXPECT_EQ(appended.rounds[2].candidates.size(), 5u);  // duplicates kept
   EXPECT_EQ(appended.rounds[2].candidates[4], kA2);
+}
+
+// Issue 18's case: merging can lose the tighter box. Target [100,100,200,200]; round 1 proposes
+// [106,106,200,200] (IoU 0.8836 with the target), round 2 [101,101,200,200] (IoU 0.9801 with the
+// target, 0.9015 with the first). Merged at 0.9, R keeps only the first: the final box misses
+// Acc@0.9 and so does the T = 2 upper bound. Appended (the default, as the reference), both hit.
+TEST(Dialogue, MergingCanLoseTheTighterBoxSoTheDefaultAppends) {
+  const Box target{100, 100, 200, 200}, loose{106, 106, 200, 200}, tight{101, 101, 200, 200};
+  ASSERT_GE(iou(tight, loose), 0.9);
+  Record record;
+  record.id = "merge-1";
+  record.utterance = "I want to drink";
+  record.regions = {{target, "cup", std::nullopt}};
+  record.candidates = {0};
+  record.target = 0;
+  Scene scene;
+  scene.id = record.id;
+  auto run = [&](std::optional<double> merge_iou) {
+    testing::ScriptedBackend backend;
+    backend.answer = [&](const ModuleCall& c) {
+      ModuleResult r;
+      switch (c.kind) {
+        case CallKind::kPropose:
+          r.boxes = {c.dialogue.turns.empty() ? loose : tight};
+          r.scores = {-0.5};
+          break;
+        case CallKind::kScore:
+          for (std::size_t i = 0; i < c.boxes.size(); ++i) r.scores.push_back(-0.5);
+          break;
+        case CallKind::kAsk:
+          for (std::size_t i = 0; i < c.boxes.size(); ++i) r.questions.push_back("this one?");
+          break;
+        case CallKind::kInterpret:  // the answers favour the tight box
+          for (const Box& b : c.boxes) r.scores.push_back(b == tight ? -0.1 : -2.0);
+          break;
+      }
+      return r;
+    };
+    auto user = make_oracle_user({});
+    DialogueOptions o = with(Method::kPrograsp, 2);
+    o.merge_iou = merge_iou;
+    auto t = run_dialogue(record, scene, backend, user.get(), o);
+    EXPECT_TRUE(t.ok()) << (t.ok() ? "" : t.error().str());
+    return t.ok() ? *t : Trace{};
+  };
+  const Trace merged = run(0.9);
+  ASSERT_EQ(merged.rounds.size(), 2u);
+  EXPECT_EQ(merged.rounds[1].candidates, std::vector<Box>{loose});
+  EXPECT_FALSE(eval::accuracy_hit(merged.box, target, 0.9));
+  EXPECT_FALSE(eval::upper_bound_hit(merged.rounds[1].candidates, target, 0.9));
+  const Trace appended = run(DialogueOptions{}.merge_iou);
+  ASSERT_EQ(appended.rounds.size(), 2u);
+  EXPECT_EQ(appended.rounds[1].candidates, (std::vector<Box>{loose, tight}));
+  EXPECT_EQ(*appended.box, tight);
+  EXPECT_TRUE(eval::accuracy_hit(appended.box, target, 0.9));
+  EXPECT_TRUE(eval::upper_bound_hit(appended.rounds[1].candidates, target, 0.9));
 }
 
 TEST(Dialogue, ModulesSeeTheRightDialogueAndTripsAreBatched) {
@@ -209,9 +267,15 @@ TEST(Dialogue, RandomIsSeededAndUniformTopAsksTheBestUnaskedCandidate) {
   Fixture f;
   DialogueOptions o = with(Method::kPrograsp, 2);
   o.strategy = Strategy::kTop;
+  o.merge_iou = 0.9;  // A2 merges into A
   Trace t = f.run(o);
   EXPECT_EQ(t.rounds[0].asked, 0);  // A has the best VG score
   EXPECT_EQ(t.rounds[1].asked, 2);  // A was asked; C is next
+  Fixture g;
+  o.merge_iou.reset();  // the default: A2 is a candidate of its own, with A's VG score, not asked yet
+  Trace u = g.run(o);
+  EXPECT_EQ(u.rounds[0].asked, 0);
+  EXPECT_EQ(u.rounds[1].asked, 3);
 }
 
 TEST(Dialogue, InfogainPrefersTheInformativeQuestion) {

@@ -39,6 +39,9 @@ struct EvalOptions {
   // When a dialogue ends for communicative efficiency: the first prediction that hits r* at
   // IoU 0.5 under this rule (kPaper: IoU > 0.5, the paper's text; kReference: the reference code).
   HitRule efficiency = kDefaultEfficiencyRule;
+  // How IoU is computed for every hit (Acc@tau, upper bound, efficiency): the reference's float32
+  // by default; kDouble is --iou double.
+  IouArithmetic iou = kDefaultIouArithmetic;
   bool lenient = false;          // malformed lines count as missing instead of failing the run
   std::filesystem::path viz_dir; // --viz DIR; empty = none
   double viz_tau = 0.5;          // the threshold that decides "failure" in the viz index
@@ -105,6 +108,7 @@ struct Report {
   int bootstrap = 0;
   std::uint64_t seed = 7;
   HitRule efficiency = kDefaultEfficiencyRule;
+  IouArithmetic iou = kDefaultIouArithmetic;
   std::vector<GroupRow> rows;  // per method: "all" first, then each breakdown
   std::vector<Comparison> comparisons;
   std::vector<MissingPrediction> missing;

@@ -27,26 +27,49 @@ enum class HitRule {
 Result<HitRule> parse_hit_rule(std::string_view text);  // "reference" or "paper"
 std::string_view to_string(HitRule rule);
 
+// How the IoU that decides a hit is computed.
+enum class IouArithmetic {
+  // The reference notebook's: its boxes are float32 tensors, so every step (corners, areas, the
+  // union, the `+ 1e-6`, the quotient) rounds to float32 and tau is cast to float32 for the
+  // comparison. The `+ 1e-6` vanishes once the union is >= 32 px^2, so exact ties hit: [0,0,10,10]
+  // against [0,0,10,20] has IoU exactly 0.5.
+  kFloat32,
+  // Every step in double (formats/box.h iou): the `+ 1e-6` stays, and that tie is 0.4999999975.
+  kDouble,
+};
+inline constexpr IouArithmetic kDefaultIouArithmetic = IouArithmetic::kFloat32;
+Result<IouArithmetic> parse_iou_arithmetic(std::string_view text);  // "float32" or "double"
+std::string_view to_string(IouArithmetic arithmetic);
+
+// The overlap of a prediction with the target as the hit rule sees it: the intersection's width
+// and height (negative when the boxes are apart) and the IoU, each in `arithmetic`.
+struct ScoredOverlap {
+  double width = 0, height = 0, iou = 0;
+};
+ScoredOverlap scored_overlap(const Box& prediction, const Box& target, IouArithmetic arithmetic);
+
 // A dialogue ends (communicative efficiency) at the first prediction that hits r* at this
 // threshold, under the efficiency rule (EvalOptions::efficiency, the paper's by default).
 inline constexpr double kEfficiencyTau = 0.5;
 inline constexpr HitRule kDefaultEfficiencyRule = HitRule::kPaper;
 
-// IoU (formats/box.h) compared with tau under `rule`.
-bool is_hit(const Box& prediction, const Box& target, double tau, HitRule rule = HitRule::kReference);
+// The IoU, in `arithmetic`, compared with tau under `rule`.
+bool is_hit(const Box& prediction, const Box& target, double tau, HitRule rule = HitRule::kReference,
+            IouArithmetic arithmetic = kDefaultIouArithmetic);
 
 // Acc@tau of one dialogue: its final prediction hits r*; no prediction is a miss.
 bool accuracy_hit(const std::optional<Box>& prediction, const Box& target, double tau,
-                  HitRule rule = HitRule::kReference);
+                  HitRule rule = HitRule::kReference, IouArithmetic arithmetic = kDefaultIouArithmetic);
 
 // The upper bound after a round: some box of that round's candidate set hits r*.
 bool upper_bound_hit(std::span<const Box> candidates, const Box& target, double tau,
-                     HitRule rule = HitRule::kReference);
+                     HitRule rule = HitRule::kReference, IouArithmetic arithmetic = kDefaultIouArithmetic);
 
 // Communicative efficiency: the 1-based round whose prediction first hits r* at kEfficiencyTau
 // under `rule` (the dialogue ends there), or nullopt when none does (it then counts as T).
 std::optional<int> ending_round(std::span<const std::optional<Box>> round_predictions, const Box& target,
-                                HitRule rule = kDefaultEfficiencyRule);
+                                HitRule rule = kDefaultEfficiencyRule,
+                                IouArithmetic arithmetic = kDefaultIouArithmetic);
 
 // Everything the evaluator keeps of one prediction, at up to 16 thresholds and 16 rounds.
 struct PredictionScore {
@@ -68,6 +91,7 @@ struct PredictionScore {
 // Scores one prediction against its target at `thresholds` (at most kMaxThresholds; a prediction
 // with more than kMaxRounds rounds is the caller's error to report).
 PredictionScore score_prediction(const Prediction& prediction, const Box& target, std::span<const double> thresholds,
-                                 HitRule efficiency = kDefaultEfficiencyRule);
+                                 HitRule efficiency = kDefaultEfficiencyRule,
+                                 IouArithmetic arithmetic = kDefaultIouArithmetic);
 
 }  // namespace imdial::eval

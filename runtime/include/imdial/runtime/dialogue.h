@@ -1,7 +1,8 @@
 // Algorithm 1 of the PROGrasp paper for one dialogue, and the paper's ablations as methods.
 // Definitions (runtime/README.md):
-//   each round t = 1..T: VG proposes from D_<=t-1 and the boxes join the candidates R (merged with
-//   an existing candidate when IoU >= merge_iou; plain append with merge off, as the reference);
+//   each round t = 1..T: VG proposes from D_<=t-1 and the boxes join the candidates R (plain
+//   append, duplicates kept, as the reference; merged into an existing candidate when IoU >=
+//   merge_iou only when merge_iou is set);
 //   a strategy picks r^q in R (src/question_strategy.h); Q-gen asks; the user answers; D grows by
 //   (q, a); the pragmatic posterior (pragmatic.h) scores every candidate with
 //   s(r) = lambda * log P_A(a | r, q) + (1 - lambda) * log P_V(r | D_<=t) and r_hat = argmax s.
@@ -17,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "imdial/eval/score.h"
 #include "imdial/formats/box.h"
 #include "imdial/formats/error.h"
 #include "imdial/formats/record.h"
@@ -41,8 +43,12 @@ struct DialogueOptions {
   double lambda = 0.9;        // used by prograsp (literal forces 0, aint-only forces 1)
   Strategy strategy = Strategy::kRandom;
   std::uint64_t seed = 7;     // random strategy: per dialogue, from (seed, record id)
-  bool merge = true;          // merge a proposal into a candidate it overlaps with IoU >= merge_iou
-  double merge_iou = 0.9;
+  // Unset: every proposal joins R, duplicates included (the reference's pred_bbox.extend). Set
+  // (--merge-iou X): a proposal that overlaps a candidate with IoU >= X is merged into it.
+  std::optional<double> merge_iou;
+  // The arithmetic of every hit the runtime decides (first_hit_round, the run's and the sweep's
+  // scores): the reference's float32 by default (eval/score.h); --iou double.
+  eval::IouArithmetic iou = eval::kDefaultIouArithmetic;
   std::optional<double> stop_at;  // stop asking once the top posterior reaches this
   // infogain: the answers whose A-int likelihoods model the user's reply.
   std::string probe_yes = "yes";
