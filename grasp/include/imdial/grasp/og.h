@@ -133,6 +133,11 @@ struct OgResult {
   double time_ms = 0;
 };
 
+// Step 6 on any kept points (camera frame), in the table frame of result.table: fills
+// grasp_point, height and pose; failure = too_wide (with its detail) when the width exceeds
+// max_opening. Nothing happens for no points.
+void fit_grasp_pose(OgResult& result, const std::vector<Eigen::Vector3d>& kept_points, const OgParams& params);
+
 // With the frame's table already fitted (replay fits once per frame).
 OgResult run_og(const OrganizedCloud& cloud, const Box& box_in_image, const Plane& table, const OgParams& params = {});
 // Fits the table first (time_ms includes the fit).
