@@ -25,6 +25,7 @@ add_library(imdial_grasp
   src/pcd.cc
   src/depth.cc
   src/og.cc
+  src/og_rule.cc
   src/pose.cc
   src/synth.cc
   src/mesh_io.cc

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job on the bundled sample (data/sample: real recorded scenes, a Label Studio export):
 # ingest -> validate -> split -> export training files -> train the baseline modules -> run
-# PROGrasp and SilentGrasp with the simulated user -> evaluation table -> grasp replay on the
-# scenes' labelled point clouds. Each stage names its output. Stages join as their issues land.
+# PROGrasp and SilentGrasp with the simulated user -> evaluation table -> grasp replay of the
+# chosen objects (full pipeline, then the paper's rule) -> replay-bench on the scenes' labelled
+# point clouds. Each stage names its output. Stages join as their issues land.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 imdial="${IMDIAL:-$here/build/tools/imdial}"
@@ -48,6 +49,9 @@ cat "$out/eval.md"
 
 stage "8. grasp the objects PROGrasp chose: OG on each record's point cloud -> $out/grasps.jsonl"
 "$imdial" replay "$out/traces-prograsp.jsonl" --dataset "$eval_set" -o "$out/grasps.jsonl"
+
+stage "8b. the same with the paper's rule (box points, RANSAC plane, mean: --og paper) -> $out/grasps-paper.jsonl"
+"$imdial" replay "$out/traces-prograsp.jsonl" --dataset "$eval_set" --og paper -o "$out/grasps-paper.jsonl"
 
 stage "9. grasp replay on the scenes' labelled clouds: paper's rule vs full pipeline -> $out/replay-bench.md"
 "$imdial" replay-bench "$sample/scenes" > "$out/replay-bench.md"

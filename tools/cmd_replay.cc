@@ -47,10 +47,16 @@ int run_replay(int argc, char** argv) {
   app.add_option("-o,--output", o.output, "GRASPS.jsonl (default: stdout)");
   app.add_option("--viz", o.viz_dir, "write <id>.png (box + kept points) and <id>-top.png (top-down view) here");
   app.add_flag("--fill-depth", o.fill_depth, "fill depth holes in the box first (NYU colourisation, CHOLMOD)");
+  std::string rule;
+  app.add_option("--og", rule,
+                 with_default("the 3D target: full (the OG pipeline) or paper (box points, RANSAC plane, mean; pose from "
+                              "its points); default {}",
+                              grasp::to_string(o.rule)));
   bool no_cluster = false;
   add_og_options(app, o.og, no_cluster);
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   o.og.cluster = !no_cluster;
+  if (int rc = parse_if_given(app, "--og", rule, grasp::parse_og_rule, o.rule); rc >= 0) return rc;
   if (!box.empty()) {
     auto b = box_from_text(box);
     if (!b) return report_error(make_error(b.error().message, "--box"));
@@ -66,7 +72,7 @@ int run_replay(int argc, char** argv) {
   if (o.output.empty())
     for (const auto& l : r->lines) std::cout << l << '\n';
   else
-    std::cerr << "imdial replay: " << r->episodes << " episodes, " << r->graspable << " graspable, " << r->failed
+    std::cerr << "imdial replay: og " << grasp::to_string(o.rule) << ", " << r->episodes << " episodes, " << r->graspable << " graspable, " << r->failed
               << " with a failure reason -> " << o.output.string() << '\n';
   return findings_exit(r->errors);
 }

@@ -81,10 +81,11 @@ Accuracy score(const OgResult& r, const LabelledObject& t, double success_mm) {
   return a;
 }
 
-std::string format_grasp_line(const std::string& id, const Box& box, const OgResult& r) {
+std::string format_grasp_line(const std::string& id, const Box& box, OgRule rule, const OgResult& r) {
   JsonWriter w;
   w.begin_object().key("id").value(id);
   w.key("box").value(box);
+  w.key("og").value(to_string(rule));
   w.key("failure").value(to_string(r.failure));
   if (!r.detail.empty()) w.key("detail").value(r.detail);
   if (r.localised()) {
@@ -253,11 +254,11 @@ Result<ReplaySummary> run_replay(const ReplayOptions& opt) {
       filled = std::move(*f);
       use = &filled;
     }
-    OgResult r = table ? run_og(*use, box, *table, opt.og) : run_og(*use, box, opt.og);
+    OgResult r = table ? run_rule(opt.rule, *use, box, *table, opt.og, opt.paper) : run_rule(opt.rule, *use, box, opt.og, opt.paper);
     if (!table && !r.localised() && r.failure == Failure::kNoTable) r.detail = "no table plane in the frame";
     ++sum.episodes;
     (r.graspable() ? sum.graspable : sum.failed)++;
-    sum.lines.push_back(format_grasp_line(id, box, r));
+    sum.lines.push_back(format_grasp_line(id, box, opt.rule, r));
     if (!opt.viz_dir.empty()) {
       std::string stem;
       for (char ch : id) stem += (std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.') ? ch : '_';
@@ -298,7 +299,8 @@ Result<ReplaySummary> run_replay(const ReplayOptions& opt) {
       }
       if (!e.box) {  // the dialogue chose nothing: nothing to grasp, but say so
         JsonWriter w;
-        w.begin_object().key("id").value(e.id).key("box").null().key("failure").value("no_box").end_object();
+        w.begin_object().key("id").value(e.id).key("box").null().key("og").value(to_string(opt.rule));
+        w.key("failure").value("no_box").end_object();
         sum.lines.push_back(w.take());
         ++sum.episodes;
         ++sum.failed;
@@ -326,7 +328,7 @@ Result<ReplaySummary> run_replay(const ReplayOptions& opt) {
         r.detail = "no table plane in the frame";
         ++sum.episodes;
         ++sum.failed;
-        sum.lines.push_back(format_grasp_line(e.id, *e.box, r));
+        sum.lines.push_back(format_grasp_line(e.id, *e.box, opt.rule, r));
         continue;
       }
       if (auto s = replay_one(cloud, &*table, e.id, *e.box); !s) return s.error();

@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 
+#include <simdjson.h>
+
 #include "imdial/formats/imdial_io.h"
 #include "support/test_support.h"
 
@@ -64,6 +66,25 @@ TEST(Demo, TheSamplePipelineRunsAndEachStageOutputHolds) {
     graspable += g.find("\"failure\":\"none\"") != std::string::npos && g.find("\"centroid\":[") != std::string::npos;
   }
   EXPECT_GT(graspable, evaluated / 2);
+  // 8b. the same episodes with the paper's rule: every line says which rule ran, the paper's target
+  // is its mean (grasp_point = centroid), and it is not the full pipeline's.
+  const auto paper = testing::lines_of(testing::slurp(out / "grasps-paper.jsonl"));
+  ASSERT_EQ(paper.size(), grasps.size());
+  simdjson::dom::parser parser_full, parser_paper;
+  std::size_t localised = 0, moved = 0;
+  for (std::size_t i = 0; i < paper.size(); ++i) {
+    simdjson::dom::element f = parser_full.parse(grasps[i]), p = parser_paper.parse(paper[i]);
+    EXPECT_EQ(std::string_view(f["og"]), std::string_view("full")) << grasps[i];
+    EXPECT_EQ(std::string_view(p["og"]), std::string_view("paper")) << paper[i];
+    EXPECT_EQ(std::string_view(p["id"]), std::string_view(f["id"])) << paper[i];
+    EXPECT_TRUE(p["failure"].is_string()) << paper[i];
+    if (!p["centroid"].is_array()) continue;
+    ++localised;
+    EXPECT_EQ(simdjson::to_string(p["centroid"]), simdjson::to_string(p["grasp_point"])) << paper[i];
+    if (f["centroid"].is_array()) moved += simdjson::to_string(p["centroid"]) != simdjson::to_string(f["centroid"]);
+  }
+  EXPECT_GT(localised, evaluated / 2);
+  EXPECT_GT(moved, 0u);
   // 9. grasp replay over all 30 labelled objects of the 12 scenes.
   EXPECT_NE(testing::slurp(out / "replay-bench.md").find("| **all** | 30 |"), std::string::npos);
 }

@@ -16,7 +16,8 @@
 //   6. pose: approach along -normal (top-down), the fingers close along the footprint's minor
 //      axis (PCA yaw), width = minor extent + finger_margin checked against max_opening.
 // run_paper_rule is the paper's rule as written: box points, one RANSAC plane inside the box
-// removed, mean of the rest. Parameters and their sources: grasp/README.md.
+// removed, mean of the rest; run_rule runs either (OgRule, imdial replay --og). Parameters and
+// their sources: grasp/README.md.
 #pragma once
 
 #include <cstdint>
@@ -150,6 +151,25 @@ struct PaperParams {
 // The paper's rule: points in the box, the RANSAC plane of those points removed, mean of the
 // rest. Fills failure, centroid (= grasp_point), counts, kept, time_ms; no pose.
 OgResult run_paper_rule(const OrganizedCloud& cloud, const Box& box_in_image, const PaperParams& params = {});
+
+// Which rule turns the box into the 3D target (imdial replay --og): the full pipeline, imdial's
+// default (run_og), or the paper's rule as written (run_paper_rule).
+enum class OgRule { kFull, kPaper };
+// "full" or "paper"; anything else is an error that names both.
+Result<OgRule> parse_og_rule(std::string_view text);
+std::string_view to_string(OgRule rule);
+
+// One rule on one box, the frame's table already fitted. kFull is run_og. kPaper is
+// run_paper_rule's target and counts (its failures: empty_box, no_valid_points,
+// nothing_above_table) with a grasp pose made as run_og's step 6 (fit_grasp_pose) from the
+// paper rule's kept points in the frame's table, except that the position stays the paper's
+// target: centroid = grasp_point = pose.position, the mean. Its too_wide check applies;
+// `table` is the frame's (the box's own RANSAC plane is not kept).
+OgResult run_rule(OgRule rule, const OrganizedCloud& cloud, const Box& box_in_image, const Plane& table,
+                  const OgParams& og, const PaperParams& paper);
+// Fits the frame's table first (time_ms includes the fit); no table: failure no_table.
+OgResult run_rule(OgRule rule, const OrganizedCloud& cloud, const Box& box_in_image, const OgParams& og,
+                  const PaperParams& paper);
 
 // The pixel range [u0, u1) x [v0, v1) a box covers: pixel (u, v) is inside when its centre
 // (u + 0.5, v + 0.5) is inside the box clipped to the image.

@@ -45,7 +45,9 @@ struct ReplayOptions {
   std::filesystem::path output;    // GRASPS.jsonl; empty = stdout
   std::filesystem::path viz_dir;   // per episode: <id>.png (box + kept points) and <id>-top.png
   bool fill_depth = false;         // fill depth holes in the box before OG (fill.h)
-  OgParams og;
+  OgRule rule = OgRule::kFull;     // --og: the full pipeline, or the paper's rule (run_rule)
+  OgParams og;                     // the full pipeline's, the frame's table and the pose's
+  PaperParams paper;               // the paper rule's box RANSAC
   Status check() const;
 };
 
@@ -59,8 +61,9 @@ struct ReplaySummary {
 // Reads, replays and writes every episode; bad episodes are reported, not dropped silently.
 Result<ReplaySummary> run_replay(const ReplayOptions& options);
 
-// The JSON line of one result (id, box, failure, centroid, grasp point, pose, counts, time).
-std::string format_grasp_line(const std::string& id, const Box& box, const OgResult& result);
+// The JSON line of one result (id, box, the rule that ran, failure, centroid, grasp point, pose,
+// counts, time).
+std::string format_grasp_line(const std::string& id, const Box& box, OgRule rule, const OgResult& result);
 
 // Writes DIR/<stem>.png (colour, box, kept points) and DIR/<stem>-top.png (top-down view).
 Status write_viz(const OrganizedCloud& cloud, const Box& box, const OgResult& result,
