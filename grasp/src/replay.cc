@@ -425,12 +425,7 @@ struct Agg {
     p += a.precision;
     r += a.recall;
   }
-  double median() const {
-    if (errs.empty()) return NAN;
-    auto v = errs;
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  }
+  double median() const { return grasp::median(errs); }
 };
 std::string fmt1(double v) {
   if (!std::isfinite(v)) return "-";
@@ -443,6 +438,14 @@ std::string cells(const Agg& a) {
          " | " + fmt1(a.n ? 100 * a.p / a.n : NAN) + " | " + fmt1(a.n ? 100 * a.r / a.n : NAN);
 }
 }  // namespace
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2) return *mid;
+  return (*std::max_element(v.begin(), mid) + *mid) / 2;  // the lower middle is the largest below
+}
 
 std::string format_bench_table(const BenchReport& rep, double success_mm) {
   std::map<std::string, std::pair<Agg, Agg>> by;

@@ -1,7 +1,9 @@
 // Replay and replay-bench: library calls on synthetic scenes, and the real binary end to end.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 
@@ -136,6 +138,34 @@ TEST(ReplayBench, OursBeatsThePaperRuleOnClutter) {
   const std::string table = format_bench_table(*rep);
   EXPECT_NE(table.find("| clutter.pcd | 3 |"), std::string::npos) << table;
   EXPECT_NE(table.find("| **all** | 5 |"), std::string::npos) << table;
+}
+
+TEST(ReplayBench, MedianIsTheMiddleOrTheMeanOfTheTwoMiddles) {
+  EXPECT_EQ(median({3, 1, 2}), 2);
+  EXPECT_DOUBLE_EQ(median({51.4, 16.4}), 33.9);  // not the upper one (51.4)
+  EXPECT_EQ(median({4, 1, 3, 2}), 2.5);
+  EXPECT_EQ(median({5, 5, 1, 9}), 5);
+  EXPECT_EQ(median({7}), 7);
+  EXPECT_TRUE(std::isnan(median({})));
+}
+
+TEST(ReplayBench, TableMediansOfTwoObjectsAreTheirMeanAndNoneIsADash) {
+  auto row = [](const char* file, double paper_mm, double ours_mm) {
+    BenchRow r;
+    r.file = file;
+    r.paper.centroid_error_mm = paper_mm;
+    r.paper.success = paper_mm < 20;
+    r.ours.centroid_error_mm = ours_mm;
+    r.ours.success = ours_mm < 20;
+    return r;
+  };
+  const double none = std::numeric_limits<double>::infinity();  // not localised
+  BenchReport rep;
+  rep.rows = {row("a.pcd", 10, 1), row("a.pcd", 40, 3), row("b.pcd", none, 2), row("b.pcd", none, 6), row("b.pcd", none, 4)};
+  const std::string table = format_bench_table(rep);
+  EXPECT_NE(table.find("| a.pcd | 2 | 25.0 | 25.0 | 1/2 | 0.0 | 0.0 | 2.0 | 2.0 | 2/2 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| b.pcd | 3 | - | - | 0/3 | 0.0 | 0.0 | 4.0 | 4.0 | 3/3 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| **all** | 5 | 25.0 | 25.0 | 1/5 | 0.0 | 0.0 | 3.2 | 3.0 | 5/5 |"), std::string::npos) << table;
 }
 
 TEST(Cli, ReplayOneCloud) {

@@ -97,6 +97,9 @@ Result<BenchReport> run_replay_bench(const BenchOptions& options);
 // Markdown: one row per file (objects, mean error, success, precision, recall per method) and
 // a total row.
 std::string format_bench_table(const BenchReport& report, double success_mm = 20);
+// The median of `values`: the middle one for an odd count, the mean of the two middle ones for an
+// even count; NaN for none (the table prints "-").
+double median(std::vector<double> values);
 std::string format_bench_json(const BenchReport& report);
 
 }  // namespace imdial::grasp
