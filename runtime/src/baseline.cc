@@ -136,6 +136,8 @@ class BaselineBackend : public ModuleBackend {
   explicit BaselineBackend(BaselineModel m) : m_(std::move(m)) {}
 
   bool resolves_question_refs() const override { return true; }
+  // propose scores each box by region_log_posterior, exactly what score returns for it.
+  bool propose_scores_are_vg_scores() const override { return true; }
 
   Result<std::vector<ModuleResult>> call(const Scene& scene, const std::vector<ModuleCall>& calls) override {
     if (auto s = check_calls(calls); !s) return s.error();

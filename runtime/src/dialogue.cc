@@ -101,7 +101,12 @@ std::vector<int> add_proposals(const ModuleResult& proposal, const DialogueOptio
 
 // SilentGrasp (VG on l) and SilentGrasp + GDH (VG on the recorded dialogue): no questions, the
 // highest-VG proposal, into `trace` (which `trip` counts trips on).
-Status run_silent(const Record& record, Trace& trace, const ModuleTrip& trip) {
+// SilentGrasp and GDH: VG proposes from l (or the recorded dialogue), and the pick is the box VG
+// scores highest given it. As the reference does (target=cand_bbox), several proposals are
+// rescored with one score call, unless the backend declares that its propose scores are those VG
+// scores already (the "propose_scores" feature); a module whose propose score is one beam score
+// shared by its boxes would otherwise always give the first box.
+Status run_silent(const Record& record, Trace& trace, const ModuleTrip& trip, bool propose_scores_are_vg) {
   Dialogue d{record.utterance, {}};
   if (trace.options.method == Method::kGdh) {
     if (record.rounds.empty())
@@ -112,6 +117,17 @@ Status run_silent(const Record& record, Trace& trace, const ModuleTrip& trip) {
   if (!res) return res.error();
   trace.proposals = (*res)[0].boxes;
   trace.proposal_vg = (*res)[0].scores;
+  trace.proposal_vg_from = "propose";
+  if (trace.proposals.size() > 1 && !propose_scores_are_vg) {
+    ModuleCall score;
+    score.kind = CallKind::kScore;
+    score.dialogue = d;
+    score.boxes = trace.proposals;
+    auto rescored = trip({score});
+    if (!rescored) return rescored.error();
+    trace.proposal_vg = (*rescored)[0].scores;
+    trace.proposal_vg_from = "score";
+  }
   if (int b = argmax(trace.proposal_vg); b >= 0) trace.box = trace.proposals[b];
   return {};
 }
@@ -143,7 +159,7 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
     return r;
   };
   if (o.method == Method::kSilent || o.method == Method::kGdh) {
-    if (auto s = run_silent(record, trace, trip); !s) return s.error();
+    if (auto s = run_silent(record, trace, trip, modules.propose_scores_are_vg_scores()); !s) return s.error();
     return trace;
   }
   if (!user) return make_error("this method asks questions and needs a user", where);
@@ -264,6 +280,7 @@ std::string format_trace(const Trace& t, const std::vector<std::pair<std::string
   if (t.options.method == Method::kSilent || t.options.method == Method::kGdh) {
     boxes_json(w.key("proposals"), t.proposals);
     numbers_json(w.key("proposal_vg"), t.proposal_vg);
+    w.key("proposal_vg_from").value(t.proposal_vg_from);
   }
   const DialogueOptions& o = t.options;
   w.key("settings").begin_object().key("lambda").value(o.effective_lambda()).key("rounds").value(o.rounds);

@@ -80,6 +80,7 @@ class ProcessBackend : public ModuleBackend {
     if (o.has("features")) {
       const auto features = o.array("features").strings();
       question_refs_ = std::find(features.begin(), features.end(), "question_from") != features.end();
+      propose_scores_ = std::find(features.begin(), features.end(), "propose_scores") != features.end();
     }
     if (r.failed()) return fail("bad handshake answer: " + r.error().str());
     if (hello != kProtocolName) return fail("the handshake answer is not '" + std::string(kProtocolName) + "' but '" + hello + "'");
@@ -94,6 +95,7 @@ class ProcessBackend : public ModuleBackend {
   }
 
   bool resolves_question_refs() const override { return question_refs_; }
+  bool propose_scores_are_vg_scores() const override { return propose_scores_; }
 
   Result<std::vector<ModuleResult>> call(const Scene& scene, const std::vector<ModuleCall>& calls) override {
     if (pid_ <= 0) return fail("the module process is not running");
@@ -247,6 +249,7 @@ class ProcessBackend : public ModuleBackend {
   std::string name_;
   bool sum_scores_ = false;
   bool question_refs_ = false;  // the handshake listed the feature "question_from"
+  bool propose_scores_ = false; // the handshake listed the feature "propose_scores"
   std::int64_t next_id_ = 0;
   std::optional<int> exited_status_;
   simdjson::dom::parser parser_;

@@ -35,8 +35,14 @@ class ReplayBackend : public ModuleBackend {
     for (const auto& [id, list] : trips_by_id_)
       for (const Trip& t : list)
         for (const ModuleCall& c : t.calls) question_refs_ = question_refs_ || c.question_from.has_value();
+    // SilentGrasp and GDH rescore their proposals in a trip of one score call, which no other trip
+    // is; the recorded run's backend declared per-box propose scores exactly when it has none.
+    for (const auto& [id, list] : trips_by_id_)
+      for (const Trip& t : list)
+        if (t.calls.size() == 1 && t.calls[0].kind == CallKind::kScore) propose_scores_ = false;
   }
   bool resolves_question_refs() const override { return question_refs_; }
+  bool propose_scores_are_vg_scores() const override { return propose_scores_; }
 
   Result<std::vector<ModuleResult>> call(const Scene& scene, const std::vector<ModuleCall>& calls) override {
     auto it = trips_by_id_.find(scene.id);
@@ -63,6 +69,7 @@ class ReplayBackend : public ModuleBackend {
   std::map<std::string, std::vector<Trip>> trips_by_id_;
   std::map<std::string, std::size_t> next_;
   bool question_refs_ = false;
+  bool propose_scores_ = true;
 };
 
 }  // namespace

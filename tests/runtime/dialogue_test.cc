@@ -98,19 +98,24 @@ TEST(Dialogue, MethodsReproduceTheAblations) {
     EXPECT_EQ(*t.box, kA);
   }
   {
-    Fixture f;  // SilentGrasp: one VG call on l alone, no user, the best VG proposal
+    Fixture f;  // SilentGrasp: VG on l alone, no user, the proposal VG scores best given l
     auto t = run_dialogue(f.record, f.scene, f.backend, nullptr, with(Method::kSilent, 3));
     ASSERT_TRUE(t.ok());
     EXPECT_TRUE(t->rounds.empty());
     EXPECT_EQ(*t->box, kA);
-    ASSERT_EQ(f.backend.seen.size(), 1u);
+    ASSERT_EQ(f.backend.seen.size(), 2u);  // propose, then the proposals rescored (the reference)
     EXPECT_TRUE(f.backend.seen[0][0].dialogue.turns.empty());
+    EXPECT_EQ(f.backend.seen[1][0].kind, CallKind::kScore);
+    EXPECT_TRUE(f.backend.seen[1][0].dialogue.turns.empty());
+    EXPECT_EQ(t->proposal_vg_from, "score");
   }
   {
     Fixture f;  // GDH: VG fed the recorded dialogue
+    f.backend.propose_scores = true;  // a backend whose propose scores are VG's: no rescoring trip
     auto t = run_dialogue(f.record, f.scene, f.backend, nullptr, with(Method::kGdh));
     ASSERT_TRUE(t.ok());
     ASSERT_EQ(f.backend.seen.size(), 1u);
+    EXPECT_EQ(t->proposal_vg_from, "propose");
     const Dialogue& d = f.backend.seen[0][0].dialogue;
     ASSERT_EQ(d.turns.size(), 1u);
     EXPECT_EQ(d.turns[0].question, "Is it a?");
@@ -119,6 +124,50 @@ TEST(Dialogue, MethodsReproduceTheAblations) {
     none.rounds.clear();
     EXPECT_FALSE(run_dialogue(none, f.scene, f.backend, nullptr, with(Method::kGdh)).ok());
   }
+}
+
+// A module whose propose score is one beam score shared by all its boxes: picking by the propose
+// scores silently takes the first box; the reference rescores each box with VG given l
+// (target=cand_bbox) and takes the argmax, and so does imdial unless the backend declares per-box
+// propose scores (runtime/PROTOCOL.md, "propose_scores").
+TEST(Dialogue, SilentAndGdhRescoreSharedBeamScoresAsTheReference) {
+  for (Method m : {Method::kSilent, Method::kGdh}) {
+    Fixture f;
+    f.backend.answer = [](const ModuleCall& c) {
+      ModuleResult r;
+      if (c.kind == CallKind::kPropose) {
+        r.boxes = {kA, kB, kC};
+        r.scores = {-1.0, -1.0, -1.0};  // one beam score for the whole output
+      } else if (c.kind == CallKind::kScore) {
+        for (const Box& b : c.boxes) r.scores.push_back(b == kC ? -0.2 : -2.0);
+      }
+      return r;
+    };
+    auto t = run_dialogue(f.record, f.scene, f.backend, nullptr, with(m));
+    ASSERT_TRUE(t.ok()) << t.error().str();
+    EXPECT_EQ(*t->box, kC) << to_string(m);
+    EXPECT_EQ(t->proposal_vg, (std::vector<double>{-2.0, -2.0, -0.2}));
+    ASSERT_EQ(f.backend.seen.size(), 2u);
+    EXPECT_EQ(f.backend.seen[1][0].boxes, (std::vector<Box>{kA, kB, kC}));
+    EXPECT_EQ(f.backend.seen[1][0].dialogue.turns.size(), f.backend.seen[0][0].dialogue.turns.size());
+    Fixture g;  // declared per-box: the propose scores decide (here: the first of a tie)
+    g.backend.answer = f.backend.answer;
+    g.backend.propose_scores = true;
+    auto u = run_dialogue(g.record, g.scene, g.backend, nullptr, with(m));
+    ASSERT_TRUE(u.ok());
+    EXPECT_EQ(*u->box, kA);
+    EXPECT_EQ(g.backend.seen.size(), 1u);
+  }
+  Fixture one;  // a single proposal needs no rescoring
+  one.backend.answer = [](const ModuleCall& c) {
+    ModuleResult r;
+    if (c.kind == CallKind::kPropose) r.boxes = {kB}, r.scores = {-1.0};
+    return r;
+  };
+  auto t = run_dialogue(one.record, one.scene, one.backend, nullptr, with(Method::kSilent));
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(*t->box, kB);
+  EXPECT_EQ(one.backend.seen.size(), 1u);
 }
 
 TEST(Dialogue, CandidatesAccumulateMergedByIouOrAppendedAsTheReference) {

@@ -32,7 +32,9 @@ class ScriptedBackend : public ModuleBackend {
   std::function<ModuleResult(const ModuleCall&)> answer;
   std::vector<std::vector<ModuleCall>> seen;
   bool question_refs = false;  // what resolves_question_refs() says
+  bool propose_scores = false;  // what propose_scores_are_vg_scores() says
   bool resolves_question_refs() const override { return question_refs; }
+  bool propose_scores_are_vg_scores() const override { return propose_scores; }
   Result<std::vector<ModuleResult>> call(const Scene&, const std::vector<ModuleCall>& calls) override {
     if (auto s = check_calls(calls); !s) return s.error();
     seen.push_back(calls);

@@ -85,7 +85,7 @@ TEST(Protocol, QuestionRefsAreServedOnlyWhereTheHandshakeListsThem) {
   ASSERT_TRUE(serve_modules(*backend, in, out).ok());
   const auto l = imdial::testing::lines_of(out.str());
   ASSERT_EQ(l.size(), 3u) << out.str();
-  EXPECT_NE(l[0].find("\"features\":[\"question_from\"]"), std::string::npos) << l[0];
+  EXPECT_NE(l[0].find("\"features\":[\"question_from\",\"propose_scores\"]"), std::string::npos) << l[0];
   EXPECT_EQ(l[1].rfind("{\"id\":1,\"results\":[{\"questions\":[", 0), 0u) << l[1];
   EXPECT_NE(l[2].find("calls[1].question_from: box 2 is not one of the 2 boxes of call 0"), std::string::npos) << l[2];
 

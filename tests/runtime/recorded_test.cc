@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
+#include "imdial/runtime/dialogue.h"
 #include "imdial/runtime/run.h"
 
 namespace imdial::runtime {
@@ -36,6 +37,44 @@ TEST(Recorded, ARecordedRunReplaysToIdenticalTraces) {
     const std::string a = *read_file(o.output), b = *read_file(replay.output);
     EXPECT_EQ(replace_all(a, o.modules, replay.modules), b);
     EXPECT_EQ(std::count(b.begin(), b.end(), '\n'), 20);
+  }
+}
+
+// A SilentGrasp run against a backend without per-box propose scores makes a rescoring trip of
+// one score call; its recording replays with the same trips (the replay infers the feature).
+TEST(Recorded, SilentRescoringReplaysAndPerBoxRunsStayOneTrip) {
+  auto dir = make_temp_dir();
+  Record rec;
+  rec.id = "s-1";
+  rec.utterance = "I am thirsty";
+  rec.regions = {{Box{0, 0, 10, 10}, "a", std::nullopt}, {Box{20, 0, 30, 10}, "b", std::nullopt}};
+  rec.candidates = {0, 1};
+  rec.target = 1;
+  Scene scene;
+  scene.id = rec.id;
+  for (bool per_box : {false, true}) {
+    auto scripted = std::make_unique<testing::ScriptedBackend>();
+    scripted->propose_scores = per_box;
+    scripted->answer = [&](const ModuleCall& c) {
+      ModuleResult r;
+      if (c.kind == CallKind::kPropose) r.boxes = {rec.regions[0].box, rec.regions[1].box}, r.scores = {-1.0, -1.0};
+      if (c.kind == CallKind::kScore) r.scores = {-3.0, -0.5};
+      return r;
+    };
+    RecordingBackend recording(std::move(scripted));
+    DialogueOptions o;
+    o.method = Method::kSilent;
+    auto live = run_dialogue(rec, scene, recording, nullptr, o);
+    ASSERT_TRUE(live.ok()) << live.error().str();
+    EXPECT_EQ(live->trips, per_box ? 1u : 2u);
+    const auto file = dir / (per_box ? "per-box.jsonl" : "rescored.jsonl");
+    ASSERT_TRUE(recording.save(file).ok());
+    auto replay = open_backend("recorded:" + file.string());
+    ASSERT_TRUE(replay.ok()) << replay.error().str();
+    EXPECT_EQ((*replay)->propose_scores_are_vg_scores(), per_box);
+    auto again = run_dialogue(rec, scene, **replay, nullptr, o);
+    ASSERT_TRUE(again.ok()) << again.error().str();
+    EXPECT_EQ(format_trace(*again), format_trace(*live));
   }
 }
 

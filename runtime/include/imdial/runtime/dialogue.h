@@ -74,7 +74,8 @@ struct Trace {
   DialogueOptions options;
   std::vector<RoundTrace> rounds;     // empty for silent and gdh
   std::vector<Box> proposals;         // silent/gdh: the VG proposals
-  std::vector<double> proposal_vg;    // silent/gdh: their VG scores
+  std::vector<double> proposal_vg;    // silent/gdh: their VG scores, the pick's argmax
+  std::string proposal_vg_from;       // silent/gdh: "score" (rescored, the reference) or "propose"
   std::optional<Box> box;             // r_hat (none when VG proposed nothing)
   std::optional<Box> target;          // r*, when the record has one
   std::optional<int> first_hit_round; // first round k whose box has IoU > 0.5 with r*

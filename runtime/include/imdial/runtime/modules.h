@@ -96,6 +96,10 @@ class ModuleBackend {
   // True when the backend answers interpret calls whose question_from names an ask call of the same
   // batch. The runtime sends such calls only to backends that say so.
   virtual bool resolves_question_refs() const { return false; }
+  // True when each propose score is the VG score of its box given the dialogue, i.e. what a score
+  // call with that box would return (the handshake feature "propose_scores", runtime/PROTOCOL.md).
+  // Otherwise SilentGrasp and GDH rescore the proposals with a score call, as the reference does.
+  virtual bool propose_scores_are_vg_scores() const { return false; }
   // Ends the backend (a child process is shut down cleanly). Idempotent.
   virtual Status close() { return {}; }
   // Round trips so far.
@@ -121,6 +125,7 @@ class RecordingBackend : public ModuleBackend {
   Result<std::vector<ModuleResult>> call(const Scene& scene, const std::vector<ModuleCall>& calls) override;
   Status close() override { return inner_->close(); }
   bool resolves_question_refs() const override { return inner_->resolves_question_refs(); }
+  bool propose_scores_are_vg_scores() const override { return inner_->propose_scores_are_vg_scores(); }
   Status save(const std::filesystem::path& file) const;
 
  private:
