@@ -94,10 +94,21 @@ int run_quantize(int argc, char** argv) {
   if (int rc = check_bins(q); rc >= 0) return rc;
 
   if (std::filesystem::is_regular_file(a.input)) {
-    return dataset_mode(a, [&](Record& r) {
+    // Boxes outside their image get the edge bins (the reference would write bins past 999):
+    // counted, and the first named, instead of clamped silently.
+    std::size_t outside = 0;
+    std::string first;
+    const int rc = dataset_mode(a, [&](Record& r) {
+      for (std::size_t i = 0; i < r.regions.size(); ++i)
+        if (!inside_image(r.regions[i].box, r.image.size()) && outside++ == 0)
+          first = "record " + r.id + " regions[" + std::to_string(i) + "].box " + to_string(r.regions[i].box);
       add_quantized_view(r, q);
       return Status{};
     });
+    if (rc == 0 && outside)
+      report_warnings({std::to_string(outside) + " region boxes reach outside their image; their bins are clamped to 0.." +
+                       std::to_string(q.bins - 1) + " (first: " + first + ")"});
+    return rc;
   }
   if (!split_four_numbers(a.input))
     return report_error(make_error("'" + a.input + "' is neither a file nor a box x1,y1,x2,y2"));
@@ -108,11 +119,15 @@ int run_quantize(int argc, char** argv) {
   auto size = single_box_size(a, "a single box needs --size WIDTHxHEIGHT");
   if (!size) return report_error(size.error());
   const auto k = q.to_bins(box, *size);
+  const bool clamped = !inside_image(box, *size);
+  if (clamped)
+    report_warnings({"box " + to_string(box) + " reaches outside the " + std::to_string(size->width) + "x" +
+                     std::to_string(size->height) + " image; its bins are clamped to 0.." + std::to_string(q.bins - 1)});
   if (a.format == OutputFormat::kJson) {
     JsonWriter w;
     w.begin_object().key("tokens").value(q.to_tokens(box, *size)).key("bins").begin_array();
     for (int v : k) w.value(v);
-    w.end_array().key("mode").value(to_string(q.mode)).key("num_bins").value(q.bins).end_object();
+    w.end_array().key("mode").value(to_string(q.mode)).key("num_bins").value(q.bins).key("clamped").value(clamped).end_object();
     std::cout << w.str() << '\n';
   } else {
     std::cout << q.to_tokens(box, *size) << '\n';

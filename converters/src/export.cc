@@ -95,10 +95,13 @@ std::string join_slash(std::span<const std::string> texts) {
   return out;
 }
 
+// The boxes' <bin_k> tokens. A box reaching outside the image gets the edge bins (the quantiser
+// clamps, where the reference would write <bin_1093>); each such box is counted and reported.
 std::string tokens_of(const Quantizer& q, std::span<const Box> boxes, Size size,
-                      std::vector<std::array<int, 4>>& bins) {
+                      std::vector<std::array<int, 4>>& bins, ExampleCounts& counts) {
   std::string out;
   for (const Box& b : boxes) {
+    if (!inside_image(b, size)) ++counts.boxes_outside_image;
     auto k = q.to_bins(b, size);
     bins.push_back(k);
     for (int v : k) {
@@ -189,7 +192,7 @@ void build_examples(const Record& rec, std::int64_t index, ExportModule module, 
         e.columns = {idx, idx, format_box_numbers(boxes, compat && n == 0 ? NumberStyle::kNumpy : plain),
                      join_slash(history(n))};
         e.source = vg_source(s.prompts, history(n));
-        e.target = tokens_of(s.vg_quant, boxes, size, e.bins);
+        e.target = tokens_of(s.vg_quant, boxes, size, e.bins, counts);
         e.boxes = std::move(boxes);
       }
       break;
@@ -207,7 +210,7 @@ void build_examples(const Record& rec, std::int64_t index, ExportModule module, 
         }
         ExportExample& e = start(n, s.qa_quant);
         e.boxes = {r};
-        const std::string tokens = tokens_of(s.qa_quant, e.boxes, size, e.bins);
+        const std::string tokens = tokens_of(s.qa_quant, e.boxes, size, e.bins, counts);
         e.columns = {idx, join_slash(history(n - 1)), format_box_numbers(e.boxes, plain), t.questions[n - 1]};
         e.source = qgen_source(s.prompts, history(n - 1), tokens);
         e.target = t.questions[n - 1];
@@ -217,7 +220,7 @@ void build_examples(const Record& rec, std::int64_t index, ExportModule module, 
       for (int n = 1; n <= rounds_used; ++n) {
         ExportExample& e = start(n, s.qa_quant);
         e.boxes = {region(rec.target)};
-        const std::string tokens = tokens_of(s.qa_quant, e.boxes, size, e.bins);
+        const std::string tokens = tokens_of(s.qa_quant, e.boxes, size, e.bins, counts);
         e.columns = {idx, t.questions[n - 1], format_box_numbers(e.boxes, plain), t.answers[n - 1]};
         e.source = aint_source(s.prompts, t.questions[n - 1], tokens);
         e.target = t.answers[n - 1];
@@ -233,13 +236,13 @@ void build_examples(const Record& rec, std::int64_t index, ExportModule module, 
         for (int i : rec.candidates) e.boxes.push_back(region(i));  // file order, as the reference
         e.columns = {idx, idx, format_box_numbers(e.boxes, plain), t.history[0]};
         e.source = vg_source(s.prompts, history(0));
-        e.target = tokens_of(s.qa_quant, e.boxes, size, e.bins);
+        e.target = tokens_of(s.qa_quant, e.boxes, size, e.bins, counts);
       } else {
         ExportExample& e = start(rounds_used, s.qa_quant);
         e.boxes = {region(rec.target)};
         e.columns = {idx, idx, format_box_numbers(e.boxes, plain), join_slash(history(rounds_used))};
         e.source = vg_source(s.prompts, history(rounds_used));
-        e.target = tokens_of(s.qa_quant, e.boxes, size, e.bins);
+        e.target = tokens_of(s.qa_quant, e.boxes, size, e.bins, counts);
       }
       break;
   }
@@ -298,6 +301,8 @@ std::vector<std::string> ExportReport::warnings() const {
   add(counts.over_five_boxes, "VG targets with more than 5 boxes (beyond the reference's 20-token generation limit)");
   add(counts.rounds_beyond_first, "rounds beyond the first not exported (--compat reference holds one round)");
   add(counts.no_question_region, "Q-gen examples not exported: no first candidate to ask about (--compat reference)");
+  add(counts.boxes_outside_image, "quantised boxes reach outside their image: their bins are clamped to the edge (0.." +
+                                       std::to_string(1000 - 1) + " at 1000 bins; validate reports the boxes)");
   add(image_rereads, "image files read again after eviction from the image cache (raise --image-cache-mb)");
   return w;
 }
@@ -344,6 +349,7 @@ std::string export_manifest(const ExportOptions& o, const ExampleSettings& s, co
   w.key("over_five_boxes").value(static_cast<std::int64_t>(r.counts.over_five_boxes));
   w.key("rounds_beyond_first").value(static_cast<std::int64_t>(r.counts.rounds_beyond_first));
   w.key("no_question_region").value(static_cast<std::int64_t>(r.counts.no_question_region));
+  w.key("boxes_outside_image").value(static_cast<std::int64_t>(r.counts.boxes_outside_image));
   w.key("skipped_by_split").value(static_cast<std::int64_t>(r.skipped_by_split));
   w.end_object();
   w.key("images").begin_object().key("reads").value(static_cast<std::int64_t>(r.image_reads));

@@ -25,6 +25,11 @@ Box clip(const Box& box, Size size) {
   return {cx(box.x1), cy(box.y1), cx(box.x2), cy(box.y2)};
 }
 
+bool inside_image(const Box& box, Size size) {
+  auto in = [](double v, int extent) { return v >= 0 && v <= extent; };
+  return in(box.x1, size.width) && in(box.x2, size.width) && in(box.y1, size.height) && in(box.y2, size.height);
+}
+
 Box rescale(const Box& box, Size from, Size to) {
   const double sx = static_cast<double>(to.width) / from.width;
   const double sy = static_cast<double>(to.height) / from.height;

@@ -471,6 +471,29 @@ TEST(ExportReader, LineBreaksInTextsAreRepairedAndCounted) {
   EXPECT_TRUE(warned);
 }
 
+// A box reaching outside its image gets the edge bins (the reference would write <bin_1093> for
+// x = 700 on a 640-wide image), and the export says how many it clamped.
+TEST(ExportReader, BoxesOutsideTheImageAreClampedAndReported) {
+  TempDir tmp;
+  const fs::path dataset = make_dataset(tmp);
+  LoadedDataset d = read_imdial_file(dataset);
+  ASSERT_TRUE(d.errors.empty());
+  Record& rec = d.records.at(0);
+  Region& target = rec.regions.at(static_cast<std::size_t>(rec.target));
+  target.box.x2 = rec.image.width + 60.0;
+  ASSERT_TRUE(write_imdial_file(dataset, d.records).ok());
+  ExportOptions o = options_for(dataset, tmp / "out");
+  ExportReport r = export_dataset(o);
+  ASSERT_TRUE(r.errors.empty()) << r.errors[0].str();
+  EXPECT_GT(r.counts.boxes_outside_image, 0u);
+  bool warned = false;
+  for (const auto& w : r.warnings()) warned |= w.find("quantised boxes reach outside their image") != std::string::npos;
+  EXPECT_TRUE(warned);
+  const std::string manifest = slurp(tmp / "out" / "export.json");
+  EXPECT_NE(manifest.find("\"boxes_outside_image\": " + std::to_string(r.counts.boxes_outside_image)), std::string::npos)
+      << manifest;
+}
+
 // ------------------------------------------------------------------------------------------------
 // Rounds, omissions, compat choices
 

@@ -77,13 +77,27 @@ TEST(Cli, QuantizeAndDequantizeOneBox) {
   EXPECT_EQ(q.exit_code, 0);
   EXPECT_EQ(q.out, "<bin_16> <bin_42> <bin_500> <bin_997>\n");
   auto f = run_imdial({"quantize", "--size", "640x480", "--mode", "floor", "--format", "json", "10,20,320.5,479"});
-  EXPECT_EQ(f.out, "{\"tokens\":\"<bin_15> <bin_41> <bin_500> <bin_996>\",\"bins\":[15,41,500,996],\"mode\":\"floor\",\"num_bins\":1000}\n");
+  EXPECT_EQ(f.out, "{\"tokens\":\"<bin_15> <bin_41> <bin_500> <bin_996>\",\"bins\":[15,41,500,996],\"mode\":\"floor\",\"num_bins\":1000,\"clamped\":false}\n");
+  EXPECT_EQ(f.err, "");
   auto d = run_imdial({"dequantize", "--size", "640x480", "<bin_0> <bin_999> <bin_999> <bin_0>"});
   EXPECT_EQ(d.exit_code, 0);
   EXPECT_EQ(d.out, "0,480,640,0\n");
   auto c = run_imdial({"dequantize", "--size", "999x999", "1,2,3,4"});
   EXPECT_EQ(c.out, "1,2,3,4\n");
   EXPECT_EQ(run_imdial({"dequantize", "--size", "640x480", "<bin_1000> <bin_1> <bin_1> <bin_1>"}).exit_code, 2);
+}
+
+// The quantiser keeps a box's bins in 0..bins-1 (the reference writes x = 700 on a 640-wide image
+// as <bin_1093>), and says so: a warning naming the box, and "clamped" in JSON.
+TEST(Cli, QuantizeReportsABoxOutsideTheImage) {
+  auto q = run_imdial({"quantize", "--size", "640x480", "700,10,20,30"});
+  EXPECT_EQ(q.exit_code, 0);
+  EXPECT_EQ(q.out, "<bin_999> <bin_21> <bin_31> <bin_62>\n");
+  EXPECT_EQ(q.err, "imdial: warning: box 700,10,20,30 reaches outside the 640x480 image; its bins are clamped to 0..999\n");
+  auto j = run_imdial({"quantize", "--size", "640x480", "--format", "json", "-5,10,20,30"});
+  EXPECT_NE(j.out.find("\"clamped\":true"), std::string::npos) << j.out;
+  auto edge = run_imdial({"quantize", "--size", "640x480", "0,0,640,480"});  // the image's own corners are inside
+  EXPECT_EQ(edge.err, "");
 }
 
 // Comma-separated bins are four integers in 0..bins-1; anything else is one line naming the

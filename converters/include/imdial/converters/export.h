@@ -80,6 +80,7 @@ struct ExampleCounts {
   std::size_t over_five_boxes = 0;         // VG targets longer than the 20-token generation limit
   std::size_t rounds_beyond_first = 0;     // --compat reference: rounds 2..N not exported
   std::size_t no_question_region = 0;      // --compat reference: no first candidate to ask about
+  std::size_t boxes_outside_image = 0;     // quantised boxes reaching outside their image (bins clamped)
 };
 
 // One example, in both renderings.

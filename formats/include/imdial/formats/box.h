@@ -44,6 +44,9 @@ double iou(const Box& a, const Box& b);
 
 // The box clipped to [0, size.width] x [0, size.height].
 Box clip(const Box& box, Size size);
+// Every corner within [0, width] x [0, height]. Quantisation clamps a box that is not to the edge
+// bins (quantize.h); the callers report it.
+bool inside_image(const Box& box, Size size);
 
 // The same box in an image of another size (scale each axis by to / from).
 Box rescale(const Box& box, Size from, Size to);
