@@ -47,7 +47,7 @@ Status serve_modules(ModuleBackend& backend, std::istream& in, std::ostream& out
       w.key("modules").begin_array().value("vg").value("qgen").value("aint").end_array();
       w.key("score").value("mean-logprob").key("name").value(info.name);
       w.key("features").begin_array();
-      if (backend.resolves_question_refs()) w.value("question_from");
+      if (backend.resolves_question_refs()) w.value(kFeatureQuestionFrom);
       w.end_array().end_object();
       if (version != kProtocolVersion) {
         if (auto s = error_reply(std::nullopt, "protocol " + std::to_string(version) + " not supported (this server speaks " +

@@ -1,6 +1,8 @@
 #include "wire.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace imdial::runtime::wire {
 
@@ -188,6 +190,82 @@ std::vector<ModuleResult> read_results(FieldReader& r, element e, const std::vec
     out.push_back(std::move(res));
   }
   return out;
+}
+
+}  // namespace imdial::runtime::wire
+
+namespace imdial::runtime::wire {
+namespace {
+
+bool is_word_char(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
+bool is_number_char(char c) { return (c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-'; }
+
+bool is_non_finite_word(std::string_view word) {
+  std::string lower(word);
+  for (char& c : lower) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  return lower == "nan" || lower == "inf" || lower == "infinity";
+}
+
+// Where the first string that starts with a NUL byte (the stand-in for a token) is.
+bool find_stand_in(element e, const std::string& path, std::string& out) {
+  simdjson::dom::array array;
+  simdjson::dom::object object;
+  std::string_view text;
+  if (e.get(array) == simdjson::SUCCESS) {
+    std::size_t i = 0;
+    for (element item : array)
+      if (find_stand_in(item, index_path(path, i++), out)) return true;
+  } else if (e.get(object) == simdjson::SUCCESS) {
+    for (auto field : object)
+      if (find_stand_in(field.value, join_path(path, field.key), out)) return true;
+  } else if (e.get(text) == simdjson::SUCCESS && !text.empty() && text[0] == '\0') {
+    out = path;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::optional<NonFinite> find_non_finite(std::string_view text) {
+  std::optional<NonFinite> found;
+  std::string stood_in;  // the text with every such token replaced by the string "\u0000"
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const char c = text[i];
+    if (c == '"') {  // a string, copied as it is
+      std::size_t j = i + 1;
+      while (j < text.size() && text[j] != '"') j += text[j] == '\\' ? 2 : 1;
+      j = std::min(j + 1, text.size());
+      stood_in.append(text.substr(i, j - i));
+      i = j;
+      continue;
+    }
+    std::size_t j = i;
+    bool non_finite = false;
+    if (is_word_char(c) || (c == '-' && i + 1 < text.size() && is_word_char(text[i + 1]))) {
+      j = c == '-' ? i + 1 : i;
+      while (j < text.size() && is_word_char(text[j])) ++j;
+      non_finite = is_non_finite_word(text.substr(c == '-' ? i + 1 : i, j - (c == '-' ? i + 1 : i)));
+    } else if ((c >= '0' && c <= '9') || c == '-') {
+      while (j < text.size() && is_number_char(text[j])) ++j;
+      const std::string number(text.substr(i, j - i));
+      char* end = nullptr;
+      const double v = std::strtod(number.c_str(), &end);
+      non_finite = end == number.c_str() + number.size() && std::isinf(v);
+    } else {
+      j = i + 1;
+    }
+    if (non_finite && !found) found = NonFinite{std::string(text.substr(i, j - i)), {}};
+    if (non_finite) stood_in += "\"\\u0000\"";
+    else stood_in.append(text.substr(i, j - i));
+    i = j;
+  }
+  if (!found) return found;
+  simdjson::dom::parser parser;
+  element root;
+  if (!parser.parse(stood_in).get(root)) find_stand_in(root, "", found->path);
+  return found;
 }
 
 }  // namespace imdial::runtime::wire

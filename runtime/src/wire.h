@@ -1,7 +1,9 @@
 // JSON of module calls and results, shared by the process protocol, the server and recordings.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "imdial/formats/json.h"
@@ -21,5 +23,15 @@ Scene read_scene(FieldReader& r, JsonObject& o);
 // With `sum_scores`, each result with scores must carry "lengths" and scores are divided by them.
 std::vector<ModuleResult> read_results(FieldReader& r, simdjson::dom::element e, const std::vector<ModuleCall>& calls,
                                        const std::string& path, bool sum_scores);
+
+// A number JSON cannot carry in `text`, a line that does not parse: NaN, Infinity, -Infinity
+// (as Python's json.dumps writes them), nan and inf (as printf does), or a literal beyond a double
+// (1e999). `token` is the first such, as written; `path` is where it stands ("results[0].scores[1]")
+// when the line parses with those tokens taken out, else empty.
+struct NonFinite {
+  std::string token;
+  std::string path;
+};
+std::optional<NonFinite> find_non_finite(std::string_view text);
 
 }  // namespace imdial::runtime::wire

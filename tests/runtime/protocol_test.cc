@@ -108,6 +108,8 @@ TEST(Protocol, QuestionRefsAreServedOnlyWhereTheHandshakeListsThem) {
 struct Failure {
   std::string script;
   std::vector<std::string> expect;  // substrings of the error
+  FaultKind fault = FaultKind::kNone;
+  std::string field = {};  // the fault's field
 };
 
 Result<std::vector<ModuleResult>> one_score_call(ModuleBackend& b) {
@@ -121,23 +123,86 @@ Result<std::vector<ModuleResult>> one_score_call(ModuleBackend& b) {
 
 TEST(Protocol, BrokenChildrenFailTheRequestWithAClearError) {
   const std::vector<Failure> cases = {
-      {fake(kHello, "exit 3"), {"request 1", "val-7", "exited with status 3"}},
-      {fake(kHello, "echo 'this is not json'"), {"request 1", "val-7", "garbage", "this is not json"}},
-      {fake(kHello, R"(echo '{"id":1,"error":"CUDA out of memory"}')"), {"request 1", "CUDA out of memory"}},
-      {fake(kHello, R"(echo '{"id":2,"results":[]}')"), {"request 1", "answer is for request 2"}},
-      {fake(kHello, R"(echo '{"id":1,"results":[{"scores":[-1]}]}')"), {"request 1", "1 scores for 2 boxes"}},
-      {fake(kHello, R"(echo '{"id":1,"results":[{"scores":[0.5,-1]}]}')"), {"request 1", "log-probability"}},
+      {fake(kHello, "exit 3"), {"request 1", "val-7", "exited with status 3"}, FaultKind::kExited},
+      {fake(kHello, "echo 'this is not json'"), {"request 1", "val-7", "garbage", "this is not json"}, FaultKind::kNotJson},
+      {fake(kHello, R"(echo '{"id":1,"error":"CUDA out of memory"}')"), {"request 1", "CUDA out of memory"}, FaultKind::kModuleError},
+      {fake(kHello, R"(echo '{"id":null,"error":"calls[0].boxes: unknown key"}')"),
+       {"request 1", "the module refused the request: calls[0].boxes: unknown key"}, FaultKind::kModuleError},
+      {fake(kHello, R"(echo '{"id":2,"results":[]}')"), {"request 1", "answer is for request 2"}, FaultKind::kWrongId, "id"},
+      {fake(kHello, R"(echo '{"results":[]}')"), {"request 1", "bad answer: id: missing"}, FaultKind::kMalformed, "id"},
+      {fake(kHello, R"(echo '{"id":1,"results":[{"scores":[-1]}]}')"), {"request 1", "1 scores for 2 boxes"}, FaultKind::kMalformed,
+       "results[0]"},
+      {fake(kHello, R"(echo '{"id":1,"results":[{"scores":[0.5,-1]}]}')"), {"request 1", "log-probability"}, FaultKind::kMalformed,
+       "results[0]"},
+      {fake(kHello, R"(echo '{"id":1,"results":[{"score":[-1,-1]}]}')"), {"request 1", "results[0].scores: missing"},
+       FaultKind::kMalformed, "results[0].scores"},
   };
   for (const Failure& f : cases) {
-    auto b = open_backend("process:" + f.script);
-    ASSERT_TRUE(b.ok()) << f.script << ": " << b.error().str();
-    auto r = one_score_call(**b);
+    auto b = make_process_backend(f.script, 10);
+    ASSERT_TRUE(b->start(10).ok()) << f.script;
+    auto r = one_score_call(*b);
     ASSERT_FALSE(r.ok()) << f.script;
     const std::string msg = r.error().str();
     EXPECT_EQ(msg.find('\n'), std::string::npos);
     for (const auto& e : f.expect) EXPECT_NE(msg.find(e), std::string::npos) << msg;
-    EXPECT_TRUE((*b)->close().ok());
+    EXPECT_EQ(b->last_fault().kind, f.fault) << msg;
+    EXPECT_EQ(b->last_fault().field, f.field) << msg;
+    EXPECT_TRUE(b->close().ok());
   }
+}
+
+TEST(Protocol, NumbersJsonCannotCarryAreNamedWithTheirPlace) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"({"id":1,"results":[{"scores":[-1,NaN]}]})", "results[0].scores[1] is NaN"},
+      {R"({"id":1,"results":[{"scores":[-Infinity,-1]}]})", "results[0].scores[0] is -Infinity"},
+      {R"({"id":1,"results":[{"scores":[Infinity,-1]}]})", "results[0].scores[0] is Infinity"},
+      {R"({"id":1,"results":[{"scores":[-1,-nan]}]})", "results[0].scores[1] is -nan"},
+      {R"({"id":1,"results":[{"scores":[-1e999,-1]}]})", "results[0].scores[0] is -1e999"},
+      {R"({"id":1,"results":[{"scores":[-1,inf]},"NaN"]})", "results[0].scores[1] is inf"},  // not the string
+      {R"({"id":1,"results":[{"scores":[-1,NaN]}])", "the answer holds NaN"},  // not JSON either way: no place
+  };
+  for (const auto& [answer, expect] : cases) {
+    auto b = make_process_backend(fake(kHello, "echo '" + answer + "'"), 10);
+    ASSERT_TRUE(b->start(10).ok());
+    auto r = one_score_call(*b);
+    ASSERT_FALSE(r.ok()) << answer;
+    EXPECT_NE(r.error().str().find("request 1 (record val-7): " + expect + ", which JSON cannot carry"), std::string::npos)
+        << r.error().str();
+    EXPECT_EQ(b->last_fault().kind, FaultKind::kNonFinite) << answer;
+    EXPECT_TRUE(b->last_fault().in_step());
+  }
+}
+
+TEST(Protocol, TheHandshakeAndTheChildsEndingAreKept) {
+  const std::string hello =
+      R"({"hello":"imdial-modules","protocol":1,"modules":["vg","qgen","aint"],"name":"ofa","features":["question_from","x"]})";
+  auto b = make_process_backend("read l; echo '" + hello + "'; cat >/dev/null", 10);
+  ASSERT_TRUE(b->start(10).ok()) << b->last_fault().field;
+  EXPECT_EQ(b->handshake().name, "ofa");
+  EXPECT_EQ(b->handshake().features, (std::vector<std::string>{"question_from", "x"}));
+  EXPECT_TRUE(b->handshake().has_feature(kFeatureQuestionFrom));
+  EXPECT_FALSE(b->handshake().has_feature(kFeatureProposeVgScores));
+  EXPECT_TRUE(b->resolves_question_refs());
+  EXPECT_FALSE(b->ending());
+  ASSERT_TRUE(b->close().ok());
+  ASSERT_TRUE(b->ending());
+  EXPECT_TRUE(b->ending()->clean);
+  EXPECT_EQ(b->ending()->description, "exited with status 0 after the shutdown request");
+
+  auto stubborn = make_process_backend("read l; echo '" + hello + "'; exec sleep 30", 10);
+  ASSERT_TRUE(stubborn->start(10).ok());
+  ASSERT_TRUE(stubborn->close().ok());
+  ASSERT_TRUE(stubborn->ending());
+  EXPECT_FALSE(stubborn->ending()->clean);
+  EXPECT_EQ(stubborn->ending()->description, "was still running 2 s after the shutdown request; stopped with SIGTERM");
+
+  auto missing = make_process_backend("exec /nonexistent/module-server", 10);
+  EXPECT_FALSE(missing->start(10).ok());
+  EXPECT_EQ(missing->last_fault().kind, FaultKind::kCannotStart);
+  auto refused = make_process_backend(R"(read l; echo '{"hello":"imdial-modules","protocol":2,"modules":["vg","qgen","aint"]}'; cat)", 10);
+  EXPECT_FALSE(refused->start(10).ok());
+  EXPECT_EQ(refused->last_fault().kind, FaultKind::kHandshake);
+  EXPECT_EQ(refused->last_fault().field, "protocol");
 }
 
 TEST(Protocol, TimeoutIsReportedAndTheChildIsStopped) {
