@@ -9,6 +9,7 @@
 #include "imdial/formats/image_codecs.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/runtime/baseline.h"
+#include "imdial/runtime/dialogue.h"
 #include "imdial/runtime/users.h"
 
 namespace imdial::runtime {
@@ -116,12 +117,11 @@ std::vector<Record> make_synthetic_dataset(const SyntheticOptions& o) {
   return out;
 }
 
-static Status draw_synthetic_image(const Record& rec, const std::filesystem::path& file) {
-  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(205, 215, 225));
-  const std::uint64_t h = stable_hash(rec.id);
-  cv::rectangle(img, {0, 300}, {640, 480}, cv::Scalar(150 + h % 40, 170, 190), cv::FILLED);
-  for (std::size_t i = 0; i < rec.regions.size(); ++i) {
-    const auto& r = rec.regions[i];
+Status draw_synthetic_scene(const Scene& scene, const std::filesystem::path& file) {
+  cv::Mat img(scene.size.height, scene.size.width, CV_8UC3, cv::Scalar(205, 215, 225));
+  const std::uint64_t h = stable_hash(scene.id);
+  cv::rectangle(img, {0, scene.size.height * 5 / 8}, {scene.size.width, scene.size.height}, cv::Scalar(150 + h % 40, 170, 190), cv::FILLED);
+  for (const SceneRegion& r : scene.regions) {
     const std::uint64_t c = stable_hash(r.category);
     cv::rectangle(img, cv::Point(int(r.box.x1), int(r.box.y1)), cv::Point(int(r.box.x2), int(r.box.y2)),
                   cv::Scalar(40 + c % 180, 40 + (c >> 8) % 180, 40 + (c >> 16) % 180), cv::FILLED);
@@ -146,7 +146,7 @@ Status write_synthetic_splits(const std::filesystem::path& dir, std::uint64_t se
     auto records = make_synthetic_dataset(o);
     if (images)
       for (const auto& r : records)
-        if (auto s = draw_synthetic_image(r, dir / r.image.file); !s) return s;
+        if (auto s = draw_synthetic_scene(make_scene(r, dir), dir / r.image.file); !s) return s;
     if (auto s = write_imdial_file(dir / (std::string(name) + ".imdial.jsonl"), records); !s) return s;
   }
   return {};

@@ -97,6 +97,10 @@ struct SyntheticOptions {
   double answer_noise = 0.15;  // share of denials that name no category
 };
 std::vector<Record> make_synthetic_dataset(const SyntheticOptions& options);
+// The picture of a synthetic scene: a backdrop, a table (the lower 3/8), each region a filled box
+// labelled with its category; a PNG written atomically. The images of write_synthetic_splits and
+// of imdial module-check's scene.
+Status draw_synthetic_scene(const Scene& scene, const std::filesystem::path& file);
 // Writes DIR/train.imdial.jsonl, DIR/val.imdial.jsonl (and DIR/images/*.png).
 Status write_synthetic_splits(const std::filesystem::path& dir, std::uint64_t seed, std::size_t train,
                               std::size_t val, bool images);
