@@ -6,6 +6,8 @@ add_library(imdial_runtime
   src/modules.cc
   src/wire.cc
   src/process.cc
+  src/module_check.cc
+  src/module_check_driver.cc
   src/server.cc
   src/recorded.cc
   src/baseline.cc
