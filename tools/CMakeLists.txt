@@ -23,6 +23,7 @@ add_executable(imdial
   cmd_run.cc
   cmd_train_baseline.cc
   cmd_module_server.cc
+  cmd_module_check.cc
   cmd_sweep.cc
   cmd_replay.cc
   cmd_synth.cc

@@ -23,6 +23,7 @@ constexpr Command kCommands[] = {
     {"run", "run PROGrasp (Algorithm 1) or an ablation with module backends and a user; write traces", &run_run},
     {"train-baseline", "learn the built-in baseline VG / Q-gen / A-int from a train split", &run_train_baseline},
     {"module-server", "serve module backends over the process protocol (stdin/stdout)", &run_module_server},
+    {"module-check", "check a module server against the process protocol: handshake, every call, timeouts", &run_module_check},
     {"sweep", "run PROGrasp over a lambda x T grid in parallel; CSV and plot (the paper's Figure 4)", &run_sweep},
     {"replay", "replay the object grasping module on recorded clouds (episodes or one --cloud --box)", &run_replay},
     {"replay-bench", "paper's rule vs the full OG pipeline on labelled clouds (centroid error, precision, recall)", &run_replay_bench},

@@ -35,6 +35,7 @@ int run_eval(int argc, char** argv);
 int run_run(int argc, char** argv);
 int run_train_baseline(int argc, char** argv);
 int run_module_server(int argc, char** argv);
+int run_module_check(int argc, char** argv);
 int run_sweep(int argc, char** argv);
 int run_replay(int argc, char** argv);
 int run_replay_bench(int argc, char** argv);
