@@ -9,7 +9,8 @@
 //    (wire::read_calls); the second is a child's reply to it, whose "results" the client reads
 //    with wire::read_results (mean-logprob and sum-logprob). An error renders as one line; a
 //    result set has one well-formed result per call (check_result) and writes back
-//    (wire::write_results) to JSON that reads back to the same results.
+//    (wire::write_results) to JSON that reads back to the same results. A reply that is not
+//    JSON goes through wire::find_non_finite: any token it names is in the reply.
 #include <simdjson.h>
 
 #include <cmath>
@@ -150,7 +151,14 @@ void client_side(std::string_view input) {
 
   simdjson::dom::parser parser;
   simdjson::dom::element root;
-  if (parser.parse(reply).get(root)) return;
+  if (parser.parse(reply).get(root)) {
+    // What the client says of a reply that is not JSON: a token of the reply, and a path.
+    if (auto bad = wire::find_non_finite(reply)) {
+      if (bad->token.empty() || reply.find(bad->token) == std::string::npos) std::abort();
+      one_line(bad->path);
+    }
+    return;
+  }
   for (bool sum_scores : {false, true}) {
     FieldReader r;
     JsonObject o = r.object(root, "");
