@@ -84,6 +84,12 @@ TEST(ModuleCheckCli, EachBrokenServerFailsItsOneCheckWithExitOne) {
       {"hangs_on_ask.py", "ask",
        "request 3 (record module-check): no answer within 1 s (timeout) (the module process was restarted for the next checks)",
        {"--timeout", "1"}},
+      {"batch_out_of_order.py", "batch",
+       "results[0] (score) differs from the same call sent alone: box 0: alone -1.65, in the batch -0.2 (differ by 1.45), "
+       "beyond --tolerance 0.01; are a batch's calls answered in order?"},
+      {"question_from_wrong_box.py", "question_from",
+       "an interpret call with question_from {call 0, box 1} scores differently from the same call with that question "
+       "written out: box 0: written out -0.5, by reference -0.4 (differ by 0.1), beyond --tolerance 0.01"},
       {"propose_scores_differ.py --declare", "propose-scores",
        "propose's scores are not score's for the same 2 boxes: box 0: propose says -0.02, score says -1.15 (differ by "
        "1.13), beyond --tolerance 0.01; the handshake declares propose_vg_scores"},
