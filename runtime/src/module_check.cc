@@ -93,7 +93,6 @@ CheckScene module_check_scene(Size size) {
 }
 
 CheckFinding check_handshake(const Handshake& h) {
-  std::string known;
   std::vector<std::string> unknown;
   for (const std::string& f : h.features)
     if (f != kFeatureQuestionFrom && f != kFeatureProposeVgScores) unknown.push_back("'" + f + "'");

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "fixtures.h"
+#include "imdial/runtime/module_check.h"
 #include "support/test_support.h"
 
 namespace imdial::runtime {
@@ -57,6 +58,15 @@ TEST(ModuleCheckCli, TheSmallPythonServerConforms) {
   const auto r = check(python_server("conforming.py"));
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("conforms to protocol 1: 9 checks ok, 0 warnings, 0 skipped"), std::string::npos) << r.out;
+}
+
+TEST(ModuleCheckCli, AnImageOfAnotherSizeGetsTheSceneScaledToIt) {
+  auto dir = testing::make_temp_dir();
+  const auto image = dir / "scene-1280x960.png";
+  ASSERT_TRUE(draw_synthetic_scene(module_check_scene({1280, 960}).scene, image).ok());
+  const auto r = check(python_server("conforming.py"), {"--image", image.string()});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(line_of(r, "propose").rfind("ok    propose: 2 boxes inside the 1280x960 image", 0), 0u) << r.out;
 }
 
 struct BrokenServer {
