@@ -19,9 +19,9 @@ using imdial::testing::shell_quote;
 const std::string kServers = std::string(IMDIAL_TEST_DATA) + "/module-check/";
 
 // --modules for a Python server of tests/data/module-check/ ("exec": the client's signals reach
-// Python itself, not the shell).
+// Python itself, not the shell; -B: no __pycache__ in the source tree).
 std::string python_server(const std::string& script) {
-  return "process:exec " + shell_quote(IMDIAL_PYTHON) + " " + shell_quote(kServers + script);
+  return "process:exec " + shell_quote(IMDIAL_PYTHON) + " -B " + shell_quote(kServers + script);
 }
 
 RunResult check(const std::string& modules, std::vector<std::string> more = {}) {
