@@ -104,7 +104,7 @@ std::vector<int> add_proposals(const ModuleResult& proposal, const DialogueOptio
 // SilentGrasp and GDH: VG proposes from l (or the recorded dialogue), and the pick is the box VG
 // scores highest given it. As the reference does (target=cand_bbox), several proposals are
 // rescored with one score call, unless the backend declares that its propose scores are those VG
-// scores already (the "propose_scores" feature); a module whose propose score is one beam score
+// scores already (the "propose_vg_scores" feature); a module whose propose score is one beam score
 // shared by its boxes would otherwise always give the first box.
 Status run_silent(const Record& record, Trace& trace, const ModuleTrip& trip, bool propose_scores_are_vg) {
   Dialogue d{record.utterance, {}};

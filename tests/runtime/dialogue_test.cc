@@ -129,7 +129,7 @@ TEST(Dialogue, MethodsReproduceTheAblations) {
 // A module whose propose score is one beam score shared by all its boxes: picking by the propose
 // scores silently takes the first box; the reference rescores each box with VG given l
 // (target=cand_bbox) and takes the argmax, and so does imdial unless the backend declares per-box
-// propose scores (runtime/PROTOCOL.md, "propose_scores").
+// propose scores (runtime/PROTOCOL.md, "propose_vg_scores").
 TEST(Dialogue, SilentAndGdhRescoreSharedBeamScoresAsTheReference) {
   for (Method m : {Method::kSilent, Method::kGdh}) {
     Fixture f;

@@ -97,7 +97,7 @@ class ModuleBackend {
   // batch. The runtime sends such calls only to backends that say so.
   virtual bool resolves_question_refs() const { return false; }
   // True when each propose score is the VG score of its box given the dialogue, i.e. what a score
-  // call with that box would return (the handshake feature "propose_scores", runtime/PROTOCOL.md).
+  // call with that box would return (the handshake feature "propose_vg_scores", runtime/PROTOCOL.md).
   // Otherwise SilentGrasp and GDH rescore the proposals with a score call, as the reference does.
   virtual bool propose_scores_are_vg_scores() const { return false; }
   // Ends the backend (a child process is shut down cleanly). Idempotent.
