@@ -22,7 +22,8 @@ int run_run(int argc, char** argv) {
   app.add_option("--modules", o.modules, "process:CMD | recorded:FILE | baseline:MODEL.json")->required();
   add_user_options(app, o.user, o.oracle_hint, runtime::user_names());
   app.add_option("--method", method,
-                 choices_help("prograsp (default) | silent | literal | aint-only | gdh", o.dialogue.method, runtime::parse_method));
+                 choices_help("prograsp (default) | silent | literal | aint-only | gdh | random-pick (the paper's Random)",
+                              o.dialogue.method, runtime::parse_method));
   add_option_with_default(app, "--rounds,-T", o.dialogue.rounds, "rounds T (default {}; the reference notebook uses 2)");
   add_option_with_default(app, "--lambda", o.dialogue.lambda, "rationality lambda in [0, 1] (default {})");
   add_dialogue_flags(app, flags, o.dialogue, "question region: random (default, the paper) | top | infogain");

@@ -19,6 +19,7 @@ std::string_view to_string(Method m) {
     case Method::kAintOnly: return "aint-only";
     case Method::kGdh: return "gdh";
     case Method::kPrograsp: return "prograsp";
+    case Method::kRandomPick: return "random-pick";
   }
   return "?";
 }
@@ -33,9 +34,10 @@ std::string_view to_string(Strategy s) {
 }
 
 Result<Method> parse_method(std::string_view text) {
-  for (Method m : {Method::kSilent, Method::kLiteral, Method::kAintOnly, Method::kGdh, Method::kPrograsp})
+  for (Method m : {Method::kSilent, Method::kLiteral, Method::kAintOnly, Method::kGdh, Method::kPrograsp, Method::kRandomPick})
     if (to_string(m) == text) return m;
-  return make_error("unknown method '" + std::string(text) + "' (silent, literal, aint-only, gdh, prograsp)", "--method");
+  return make_error("unknown method '" + std::string(text) + "' (silent, literal, aint-only, gdh, prograsp, random-pick)",
+                    "--method");
 }
 
 Result<Strategy> parse_strategy(std::string_view text) {
@@ -170,6 +172,8 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
   // this round's scoring.
   const double lambda = o.effective_lambda();
   std::mt19937_64 rng(stable_hash(record.id, o.seed));
+  // random-pick's draws come from a stream of their own, so its questions are prograsp's.
+  std::mt19937_64 pick_rng(stable_hash(record.id + "/random-pick", o.seed));
   Dialogue d{record.utterance, {}};
   std::vector<Box> R;
   std::vector<double> V;  // log P_V(r | D_<=t-1), refreshed after every answer
@@ -211,6 +215,8 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
     PragmaticPosterior post = pragmatic_posterior(lambda, rt.aint, rt.vg);
     rt.posterior = std::move(post.posterior);
     rt.best = post.best;
+    if (o.method == Method::kRandomPick)
+      rt.best = static_cast<int>(pick_rng() % R.size());  // as the random strategy draws r^q
     rt.expected_entropy = std::move(choice->expected_entropy);
     rt.asked = c;
     rt.question = std::move(choice->question);

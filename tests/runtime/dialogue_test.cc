@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "fixtures.h"
@@ -130,6 +131,33 @@ TEST(Dialogue, MethodsReproduceTheAblations) {
 // scores silently takes the first box; the reference rescores each box with VG given l
 // (target=cand_bbox) and takes the argmax, and so does imdial unless the backend declares per-box
 // propose scores (runtime/PROTOCOL.md, "propose_vg_scores").
+// The paper's Random baseline (Table 3): r_hat uniform over R each round, seeded per record; the
+// dialogue itself (questions, answers, R) is prograsp's.
+TEST(Dialogue, RandomPickIsUniformOverRAndAsksWhatPrograspAsks) {
+  std::map<int, int> picks;
+  for (std::uint64_t seed = 0; seed < 60; ++seed) {
+    Fixture f, g, h;
+    DialogueOptions o = with(Method::kRandomPick, 2);
+    o.seed = seed;
+    Trace r = f.run(o), again = h.run(o);
+    EXPECT_EQ(format_trace(r), format_trace(again));  // reproducible
+    DialogueOptions p = o;
+    p.method = Method::kPrograsp;
+    Trace q = g.run(p);
+    ASSERT_EQ(r.rounds.size(), q.rounds.size());
+    for (std::size_t k = 0; k < r.rounds.size(); ++k) {
+      EXPECT_EQ(r.rounds[k].asked, q.rounds[k].asked);
+      EXPECT_EQ(r.rounds[k].question, q.rounds[k].question);
+      EXPECT_EQ(r.rounds[k].candidates, q.rounds[k].candidates);
+    }
+    ++picks[r.rounds[0].best];
+    EXPECT_EQ(*r.box, r.rounds.back().candidates[r.rounds.back().best]);
+  }
+  EXPECT_EQ(picks.size(), 3u);  // every candidate of round 1 gets picked
+  for (const auto& [c, n] : picks) EXPECT_GE(n, 8) << "candidate " << c;  // about 20 of 60 each
+  EXPECT_EQ(*parse_method("random-pick"), Method::kRandomPick);
+}
+
 TEST(Dialogue, SilentAndGdhRescoreSharedBeamScoresAsTheReference) {
   for (Method m : {Method::kSilent, Method::kGdh}) {
     Fixture f;

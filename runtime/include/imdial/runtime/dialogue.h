@@ -29,8 +29,10 @@ namespace imdial::runtime {
 
 // silent: VG on l only, no questions, the highest-VG proposal (SilentGrasp);
 // literal: lambda = 0 (LiteralGrasp); aint-only: lambda = 1; gdh: VG on the recorded dialogue,
-// no questions, the highest-VG proposal (SilentGrasp + GDH); prograsp: Algorithm 1.
-enum class Method { kSilent, kLiteral, kAintOnly, kGdh, kPrograsp };
+// no questions, the highest-VG proposal (SilentGrasp + GDH); prograsp: Algorithm 1; random-pick:
+// the paper's Random baseline (Table 3), Algorithm 1's dialogue with r_hat drawn uniformly from R
+// each round (from its own seeded stream, so the questions are prograsp's).
+enum class Method { kSilent, kLiteral, kAintOnly, kGdh, kPrograsp, kRandomPick };
 enum class Strategy { kRandom, kTop, kInfogain };
 std::string_view to_string(Method method);
 std::string_view to_string(Strategy strategy);
