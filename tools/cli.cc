@@ -46,6 +46,8 @@ void report_warnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::cerr << "imdial: warning: " << w << '\n';
 }
 
+void CommandApp::add_format_option() { tools::add_format_option(*this, format_); }
+
 void add_format_option(CLI::App& app, OutputFormat& format) {
   const bool json_default = format == OutputFormat::kJson;
   app.add_option_function<std::string>(

@@ -22,10 +22,19 @@
 
 namespace imdial::tools {
 
+// The report format of the commands that take --format.
+enum class OutputFormat { kText, kJson };
+
 // "imdial CMD" with the conventions of the binary (help flag, no config files).
 class CommandApp : public CLI::App {
  public:
   CommandApp(std::string_view command, std::string description);
+  // --format text|json, for the commands that report; format() is the choice after parse().
+  void add_format_option();
+  OutputFormat format() const { return format_; }
+
+ private:
+  OutputFormat format_ = OutputFormat::kText;
 };
 
 // Parses; on --help prints help to stdout and returns 0; on a usage error prints one line and
@@ -39,7 +48,6 @@ int exit_code(ExitCode code);
 // Prints "imdial: warning: <warning>" on stderr, one line each.
 void report_warnings(const std::vector<std::string>& warnings);
 
-enum class OutputFormat { kText, kJson };
 // Adds --format text|json.
 void add_format_option(CLI::App& app, OutputFormat& format);
 

@@ -11,7 +11,6 @@ int run_convert(int argc, char** argv) {
   const converters::ConvertOptions defaults;
   converters::ConvertOptions opt;
   std::string split, size;  // parsed when given
-  OutputFormat format = OutputFormat::kText;
   CommandApp app("convert", "Convert a dataset between formats (" + converters::dataset_format_names() + ").");
   app.add_option("input", opt.input, "input file")->required();
   app.add_option("-o,--output", opt.output, "output file (written atomically)")->required();
@@ -20,7 +19,7 @@ int run_convert(int argc, char** argv) {
   app.add_option("--split", split, "split for formats that carry none (prograsp): train, val, test-seen, ...");
   app.add_option("--images", opt.context.images_dir, "folder of the images named by the input (size and sha256 are read)");
   app.add_option("--size", size, with_default("image size assumed without --images (default {})", opt.context.image_size));
-  add_format_option(app, format);
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   if (opt.from.empty()) opt.from = defaults.from;
   if (opt.to.empty()) opt.to = defaults.to;
@@ -30,7 +29,7 @@ int run_convert(int argc, char** argv) {
   converters::ConvertReport report = converters::convert(opt);
   if (!report.errors.empty()) return report_errors(report.errors);
   report_warnings(report.stats.warnings);
-  if (format == OutputFormat::kJson) {
+  if (app.format() == OutputFormat::kJson) {
     JsonWriter w;
     w.begin_object().key("records").value(static_cast<std::int64_t>(report.records));
     w.key("output").value(opt.output.string()).key("from").value(opt.from).key("to").value(opt.to);

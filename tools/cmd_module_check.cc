@@ -10,7 +10,6 @@ namespace imdial::tools {
 
 int run_module_check(int argc, char** argv) {
   runtime::ModuleCheckOptions o;
-  OutputFormat format = OutputFormat::kText;
   CommandApp app("module-check",
                  "Drive a module server through the handshake and every call of the module protocol "
                  "(runtime/PROTOCOL.md) on a small built-in scene, and print one line per check: what conforms and "
@@ -23,11 +22,11 @@ int run_module_check(int argc, char** argv) {
   add_option_with_default(app, "--tolerance", o.tolerance,
                           "largest difference of two scores of one box that should agree, natural log (default {})");
   app.add_option("--image", o.image, "send this image (boxes scaled to its size) instead of a drawn 640x480 scene");
-  add_format_option(app, format);
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   auto report = runtime::check_module_process(o);
   if (!report) return report_error(report.error());
-  if (format == OutputFormat::kJson) {
+  if (app.format() == OutputFormat::kJson) {
     std::cout << runtime::format_report_json(*report) << '\n';
   } else {
     for (const auto& f : report->findings) std::cout << runtime::format_finding(f) << '\n';

@@ -79,7 +79,6 @@ int run_replay(int argc, char** argv) {
 
 int run_replay_bench(int argc, char** argv) {
   grasp::BenchOptions o;
-  OutputFormat format = OutputFormat::kText;
   CommandApp app("replay-bench",
                  "Compare the paper's rule (box + RANSAC + mean) with the full OG pipeline on a folder of "
                  "labelled clouds (mOSD labels: 1-9 table, 20+ objects by tens): centroid error, kept-point "
@@ -89,12 +88,12 @@ int run_replay_bench(int argc, char** argv) {
   add_option_with_default(app, "--min-points", o.min_points, "ignore label groups with fewer valid points (default {})");
   bool no_cluster = false;
   add_og_options(app, o.og, no_cluster);
-  add_format_option(app, format);
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   o.og.cluster = !no_cluster;
   auto r = grasp::run_replay_bench(o);
   if (!r) return report_error(r.error());
-  if (format == OutputFormat::kJson)
+  if (app.format() == OutputFormat::kJson)
     std::cout << grasp::format_bench_json(*r) << '\n';
   else
     std::cout << grasp::format_bench_table(*r, o.success_mm);

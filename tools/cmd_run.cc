@@ -14,7 +14,6 @@ int run_run(int argc, char** argv) {
   std::string method;  // parsed when given
   DialogueFlags flags;
   double stop_at = 0;
-  OutputFormat format = OutputFormat::kText;
   CommandApp app("run",
                  "Run PROGrasp's pragmatic inference (Algorithm 1) or an ablation on every record of an IM-Dial "
                  "dataset, with module backends and a user; write one trace per dialogue (runtime/README.md).");
@@ -34,7 +33,7 @@ int run_run(int argc, char** argv) {
   app.add_option("--draw", o.draw, "with --id: write a PNG with the candidates, r^q, r_hat (red) and r* (green)");
   add_timeout_option(app, o.timeout_seconds);
   app.add_option("-o,--output", o.output, "traces (JSON Lines, one per dialogue)")->required();
-  add_format_option(app, format);
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   if (int rc = parse_if_given(app, "--method", method, runtime::parse_method, o.dialogue.method); rc >= 0) return rc;
   if (int rc = apply_dialogue_flags(app, flags, o.dialogue); rc >= 0) return rc;
@@ -46,7 +45,7 @@ int run_run(int argc, char** argv) {
   }
   auto summary = runtime::run(o);
   if (!summary) return report_error(summary.error());
-  if (format == OutputFormat::kJson) {
+  if (app.format() == OutputFormat::kJson) {
     JsonWriter w;
     w.begin_object().key("dialogues").value(static_cast<std::int64_t>(summary->dialogues));
     w.key("hits").value(static_cast<std::int64_t>(summary->hits)).key("with_target").value(static_cast<std::int64_t>(summary->with_target));

@@ -10,7 +10,6 @@ namespace imdial::tools {
 
 int run_split(int argc, char** argv) {
   validators::SplitOptions opt;
-  OutputFormat format = OutputFormat::kText;
   CommandApp app("split",
                  "Split a dataset into one file per split plus manifest.json: an image never lands in two "
                  "splits, target categories are stratified, held-out categories form test-unseen. The same "
@@ -25,12 +24,12 @@ int run_split(int argc, char** argv) {
                               "file of held-out target categories, one per line ('#' comments)");
   app.add_option("--unseen-fraction", opt.unseen_fraction, "or hold out this share of the target categories, drawn with the seed")
       ->excludes(file);
-  add_format_option(app, format);
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   opt.data_dir = data_dir();
   auto report = validators::split_dataset(opt);
   if (!report) return report_error(report.error());
-  std::cout << (format == OutputFormat::kJson ? validators::format_split_json(*report) + "\n"
+  std::cout << (app.format() == OutputFormat::kJson ? validators::format_split_json(*report) + "\n"
                                                : validators::format_split_text(*report));
   return exit_code(report->written() ? ExitCode::kOk : ExitCode::kFindings);
 }

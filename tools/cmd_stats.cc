@@ -9,19 +9,18 @@ namespace imdial::tools {
 
 int run_stats(int argc, char** argv) {
   validators::StatsOptions opt;
-  OutputFormat format = OutputFormat::kText;
   CommandApp app("stats",
                  "Dataset statistics: dialogues per split, target category histogram, candidates per "
                  "dialogue, rounds, utterance length, box sizes; --plots writes them as PNG charts.");
   app.add_option("dataset", opt.inputs, "IM-Dial files")->required();
   app.add_option("--plots", opt.plots_dir, "folder for PNG charts (created)");
-  add_format_option(app, format);
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   auto report = validators::run_stats(opt);
   if (!report) return report_error(report.error());
-  std::cout << (format == OutputFormat::kJson ? validators::format_stats_json(report->stats) + "\n"
+  std::cout << (app.format() == OutputFormat::kJson ? validators::format_stats_json(report->stats) + "\n"
                                                : validators::format_stats_text(report->stats));
-  if (format == OutputFormat::kText)
+  if (app.format() == OutputFormat::kText)
     for (const auto& p : report->plots) std::cout << "wrote " << p.string() << '\n';
   return 0;
 }

@@ -28,7 +28,6 @@ int run_train_baseline(int argc, char** argv) {
   std::filesystem::path synthetic;
   std::uint64_t seed = runtime::SyntheticOptions{}.seed;
   std::size_t n_train = 400, n_val = 100;  // write_synthetic_splits takes the counts; these are the command's
-  OutputFormat format = OutputFormat::kText;
   CommandApp app("train-baseline",
                  "Learn the built-in baseline VG / Q-gen / A-int (runtime/BASELINE.md) from an IM-Dial train "
                  "split whose regions have categories; --val reports per-module accuracy on another split. "
@@ -40,7 +39,7 @@ int run_train_baseline(int argc, char** argv) {
   add_option_with_default(app, "--seed", seed, "--write-synthetic: seed (default {})");
   add_option_with_default(app, "--train-count", n_train, "--write-synthetic: train records (default {})");
   add_option_with_default(app, "--val-count", n_val, "--write-synthetic: val records (default {})");
-  add_format_option(app, format);
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   if (!synthetic.empty()) {
     if (auto s = runtime::write_synthetic_splits(synthetic, seed, n_train, n_val, true); !s) return report_error(s.error());
@@ -49,7 +48,7 @@ int run_train_baseline(int argc, char** argv) {
   }
   auto r = runtime::train_baseline_file(o);
   if (!r) return report_error(r.error());
-  if (format == OutputFormat::kJson) {
+  if (app.format() == OutputFormat::kJson) {
     JsonWriter w;
     w.begin_object().key("records").value(static_cast<std::int64_t>(r->report.records));
     w.key("rounds").value(static_cast<std::int64_t>(r->report.rounds)).key("templates").value(static_cast<std::int64_t>(r->report.templates));

@@ -43,7 +43,6 @@ void print_rules(OutputFormat format) {
 
 int run_validate(int argc, char** argv) {
   validators::ValidateOptions opt;
-  OutputFormat format = OutputFormat::kText;
   bool list = false;
   CommandApp app("validate",
                  "Check IM-Dial files against the rule catalogue (validators/RULES.md); every finding is "
@@ -59,10 +58,10 @@ int run_validate(int argc, char** argv) {
   add_option_with_default(app, "--phash-distance", opt.phash_max_distance,
                           "split-near-duplicate: largest pHash Hamming distance of 64 bits (default {})");
   app.add_flag("--list-rules", list, "print the rule catalogue and exit");
-  add_format_option(app, format);
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   if (list) {
-    print_rules(format);
+    print_rules(app.format());
     return 0;
   }
   opt.only = split_ids(only);
@@ -70,7 +69,7 @@ int run_validate(int argc, char** argv) {
   opt.data_dir = data_dir();
   auto report = validators::validate(opt);
   if (!report) return report_error(report.error());
-  std::cout << (format == OutputFormat::kJson ? validators::format_report_json(*report) + "\n"
+  std::cout << (app.format() == OutputFormat::kJson ? validators::format_report_json(*report) + "\n"
                                                : validators::format_report_text(*report));
   return exit_code(report->exit_code(opt.strict));
 }

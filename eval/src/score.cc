@@ -4,23 +4,43 @@
 
 namespace imdial::eval {
 
-Result<HitRule> parse_hit_rule(std::string_view text) {
-  if (text == "reference") return HitRule::kReference;
-  if (text == "paper") return HitRule::kPaper;
-  return make_error("unknown hit rule '" + std::string(text) + "' (paper, reference)");
+namespace {
+
+// The scoring settings' names, both ways, from one table each.
+template <class T>
+struct Named {
+  T value;
+  std::string_view name;
+};
+constexpr Named<HitRule> kHitRules[] = {{HitRule::kPaper, "paper"}, {HitRule::kReference, "reference"}};
+constexpr Named<IouArithmetic> kIouArithmetics[] = {{IouArithmetic::kFloat32, "float32"}, {IouArithmetic::kDouble, "double"}};
+
+template <class T, std::size_t N>
+Result<T> parse_named(std::string_view text, const Named<T> (&table)[N], std::string_view what) {
+  std::string names;
+  for (const Named<T>& n : table) {
+    if (n.name == text) return n.value;
+    names += (names.empty() ? "" : ", ") + std::string(n.name);
+  }
+  return make_error("unknown " + std::string(what) + " '" + std::string(text) + "' (" + names + ")");
 }
 
-std::string_view to_string(HitRule rule) { return rule == HitRule::kPaper ? "paper" : "reference"; }
+template <class T, std::size_t N>
+std::string_view name_of(T value, const Named<T> (&table)[N]) {
+  for (const Named<T>& n : table)
+    if (n.value == value) return n.name;
+  return "?";
+}
+
+}  // namespace
+
+Result<HitRule> parse_hit_rule(std::string_view text) { return parse_named(text, kHitRules, "hit rule"); }
+std::string_view to_string(HitRule rule) { return name_of(rule, kHitRules); }
 
 Result<IouArithmetic> parse_iou_arithmetic(std::string_view text) {
-  if (text == "float32") return IouArithmetic::kFloat32;
-  if (text == "double") return IouArithmetic::kDouble;
-  return make_error("unknown IoU arithmetic '" + std::string(text) + "' (float32, double)");
+  return parse_named(text, kIouArithmetics, "IoU arithmetic");
 }
-
-std::string_view to_string(IouArithmetic arithmetic) {
-  return arithmetic == IouArithmetic::kDouble ? "double" : "float32";
-}
+std::string_view to_string(IouArithmetic arithmetic) { return name_of(arithmetic, kIouArithmetics); }
 
 namespace {
 

@@ -411,18 +411,11 @@ BaselineAccuracy evaluate_baseline(const BaselineModel& m, const std::vector<Rec
     if (!(*res)[0].boxes.empty() && eval::is_hit((*res)[0].boxes[0], target, 0.5)) gdh += 1;
     for (const Round& round : rec.rounds) {
       ++a.rounds;
-      ModuleCall ask;
-      ask.kind = CallKind::kAsk;
-      ask.dialogue = {rec.utterance, {}};
-      ask.boxes = {rec.regions[round.ask].box};
-      auto q = backend.call(scene, {ask});
+      auto q = backend.call(scene, {ask_call({rec.utterance, {}}, {rec.regions[round.ask].box})});
       if (lower((*q)[0].questions[0]) == lower(round.question)) qexact += 1;
       const bool yes = round_affirmed(rec, round);
       if ((polarity_yes(m, round.answer) >= 0.5) == yes) pol += 1;
-      ModuleCall in;
-      in.kind = CallKind::kInterpret;
-      in.question = round.question;
-      in.answer = round.answer;
+      ModuleCall in = interpret_call({}, round.question, round.answer);
       for (int i : rec.candidates) in.boxes.push_back(rec.regions[i].box);
       auto s = backend.call(scene, {in});
       const auto& sc = (*s)[0].scores;

@@ -71,13 +71,6 @@ Scene make_scene(const Record& record, const std::filesystem::path& dataset_file
 
 namespace {
 
-ModuleCall propose_call(const Dialogue& d) {
-  ModuleCall c;
-  c.kind = CallKind::kPropose;
-  c.dialogue = d;
-  return c;
-}
-
 // The candidate set after a round's proposals: R grows by the proposed boxes (plain append as the
 // reference; merged into a candidate they overlap with IoU >= merge_iou when that is set), each
 // new one with its VG score. Returns the indices proposed this round.
@@ -121,11 +114,7 @@ Status run_silent(const Record& record, Trace& trace, const ModuleTrip& trip, bo
   trace.proposal_vg = (*res)[0].scores;
   trace.proposal_vg_from = "propose";
   if (trace.proposals.size() > 1 && !propose_scores_are_vg) {
-    ModuleCall score;
-    score.kind = CallKind::kScore;
-    score.dialogue = d;
-    score.boxes = trace.proposals;
-    auto rescored = trip({score});
+    auto rescored = trip({score_call(d, trace.proposals)});
     if (!rescored) return rescored.error();
     trace.proposal_vg = (*rescored)[0].scores;
     trace.proposal_vg_from = "score";
@@ -198,14 +187,7 @@ Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBacke
     if (!answer) return answer.error();
     d.turns.push_back({choice->question, *answer});
 
-    std::vector<ModuleCall> calls(2);
-    calls[0].kind = CallKind::kScore;
-    calls[0].dialogue = d;
-    calls[0].boxes = R;
-    calls[1].kind = CallKind::kInterpret;
-    calls[1].boxes = R;
-    calls[1].question = choice->question;
-    calls[1].answer = *answer;
+    std::vector<ModuleCall> calls = {score_call(d, R), interpret_call(R, choice->question, *answer)};
     if (t < o.rounds) calls.push_back(propose_call(d));  // next round's proposals, same trip
     auto res = trip(calls);
     if (!res) return res.error();

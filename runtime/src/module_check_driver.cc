@@ -33,36 +33,6 @@ class ScratchDir {
   std::filesystem::path path_;
 };
 
-ModuleCall propose_call(const Dialogue& d) {
-  ModuleCall c;
-  c.kind = CallKind::kPropose;
-  c.dialogue = d;
-  return c;
-}
-
-ModuleCall score_call(const Dialogue& d, std::vector<Box> boxes) {
-  ModuleCall c;
-  c.kind = CallKind::kScore;
-  c.dialogue = d;
-  c.boxes = std::move(boxes);
-  return c;
-}
-
-ModuleCall ask_call(const Dialogue& d, std::vector<Box> boxes) {
-  ModuleCall c = score_call(d, std::move(boxes));
-  c.kind = CallKind::kAsk;
-  return c;
-}
-
-ModuleCall interpret_call(std::vector<Box> boxes, std::string question, std::string answer) {
-  ModuleCall c;
-  c.kind = CallKind::kInterpret;
-  c.boxes = std::move(boxes);
-  c.question = std::move(question);
-  c.answer = std::move(answer);
-  return c;
-}
-
 // The module process under check. A call that fails adds its finding; after a fault that leaves
 // the conversation out of step the process is replaced by a fresh one, so that the next check
 // is not answered with this one's late reply.

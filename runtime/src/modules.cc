@@ -7,6 +7,35 @@
 
 namespace imdial::runtime {
 
+ModuleCall propose_call(const Dialogue& dialogue) {
+  ModuleCall c;
+  c.kind = CallKind::kPropose;
+  c.dialogue = dialogue;
+  return c;
+}
+
+ModuleCall score_call(const Dialogue& dialogue, std::vector<Box> boxes) {
+  ModuleCall c = propose_call(dialogue);
+  c.kind = CallKind::kScore;
+  c.boxes = std::move(boxes);
+  return c;
+}
+
+ModuleCall ask_call(const Dialogue& dialogue, std::vector<Box> boxes) {
+  ModuleCall c = score_call(dialogue, std::move(boxes));
+  c.kind = CallKind::kAsk;
+  return c;
+}
+
+ModuleCall interpret_call(std::vector<Box> boxes, std::string question, std::string answer) {
+  ModuleCall c;
+  c.kind = CallKind::kInterpret;
+  c.boxes = std::move(boxes);
+  c.question = std::move(question);
+  c.answer = std::move(answer);
+  return c;
+}
+
 Result<std::unique_ptr<ModuleBackend>> open_recorded_backend(const std::filesystem::path& file);  // recorded.cc
 
 std::string_view to_string(CallKind kind) {

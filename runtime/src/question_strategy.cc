@@ -21,14 +21,6 @@ double expected_posterior_entropy(double lambda, std::span<const double> vg, std
 
 namespace {
 
-ModuleCall ask_call(const Dialogue& d, std::vector<Box> boxes) {
-  ModuleCall ask;
-  ask.kind = CallKind::kAsk;
-  ask.dialogue = d;
-  ask.boxes = std::move(boxes);
-  return ask;
-}
-
 // A question for every candidate, then A-int on a yes and a no to each. A backend that resolves
 // question refs gets both in one trip; otherwise the probes wait for the questions.
 Result<QuestionChoice> choose_by_infogain(const DialogueOptions& o, double lambda, const Dialogue& d,
@@ -45,12 +37,8 @@ Result<QuestionChoice> choose_by_infogain(const DialogueOptions& o, double lambd
   if (chained) probes.push_back(ask);
   for (std::size_t k = 0; k < R.size(); ++k)
     for (const std::string* a : {&o.probe_yes, &o.probe_no}) {
-      ModuleCall p;
-      p.kind = CallKind::kInterpret;
-      p.boxes = R;
+      ModuleCall p = interpret_call(R, chained ? std::string() : questions[k], *a);
       if (chained) p.question_from = QuestionRef{0, static_cast<int>(k)};
-      else p.question = questions[k];
-      p.answer = *a;
       probes.push_back(std::move(p));
     }
   auto ps = trip(probes);

@@ -68,11 +68,8 @@ TEST(Cli, BadInputIsOneLineAndExitTwo) {
 TEST(Cli, TracesSayTheSettingsAndTheDefaultsAreTheReferences) {
   auto dir = make_temp_dir();
   int rc = -1;
-  std::string out = run_binary("train-baseline --write-synthetic " + dir.string() + " --train-count 60 --val-count 4", &rc);
-  ASSERT_EQ(rc, 0) << out;
-  const std::string model = (dir / "model.json").string(), val = (dir / "val.imdial.jsonl").string();
-  out = run_binary("train-baseline " + (dir / "train.imdial.jsonl").string() + " -o " + model, &rc);
-  ASSERT_EQ(rc, 0) << out;
+  const testing::TrainedBaseline trained = testing::train_synthetic(dir, 60, 4);  // in process: the CLI is what is tested
+  const std::string model = trained.model.string(), val = trained.val.string();
   auto settings_of = [&](const std::string& flags) {
     const auto traces = dir / "t.jsonl";
     std::string o = run_binary("run " + val + " --modules baseline:" + model + " " + flags + " -o " + traces.string(), &rc);

@@ -73,6 +73,12 @@ struct ModuleCall {
   std::optional<QuestionRef> question_from;  // interpret: the question comes from an earlier ask call
 };
 
+// The calls of each kind, as Algorithm 1, the baselines and the module checker make them.
+ModuleCall propose_call(const Dialogue& dialogue);
+ModuleCall score_call(const Dialogue& dialogue, std::vector<Box> boxes);
+ModuleCall ask_call(const Dialogue& dialogue, std::vector<Box> boxes);
+ModuleCall interpret_call(std::vector<Box> boxes, std::string question, std::string answer);
+
 struct ModuleResult {
   std::vector<Box> boxes;              // propose
   std::vector<double> scores;          // propose (one per box), score and interpret (one per call box)
