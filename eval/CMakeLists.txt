@@ -4,7 +4,9 @@ add_library(imdial_eval
   src/evaluate.cc
   src/evaluator.cc
   src/predictions.cc
+  src/grasps.cc
   src/render.cc
+  src/render_latex.cc
   src/run_eval.cc
   src/score.cc
   src/stats.cc

@@ -22,9 +22,16 @@ int run_eval(int argc, char** argv) {
   app.add_option("predictions", files, "prediction / trace files (JSON Lines)")->required();
   app.add_option("--dataset", o.dataset, "the IM-Dial dataset the ids refer to")->required();
   add_option_with_default(app, "--thresholds", o.thresholds, "IoU thresholds tau, comma-separated (default {})")->delimiter(',');
-  app.add_option("--format", format, choices_help("text (default), md, csv, json or latex (the paper's Tables 1 and 3)", format))
+  app.add_option("--format", format, choices_help("text (default), md, csv, json or latex (the paper's Tables 1 and 3; 4 with --by ambiguity)", format))
       ->check(CLI::IsMember({"text", "md", "markdown", "csv", "json", "latex", "tex"}));
-  app.add_option("--by", o.by, "breakdowns: split,category,method (methods are always separate)")->delimiter(',');
+  app.add_option("--by", o.by,
+                 "breakdowns: split,category,ambiguity (|R_0| >= 2 or not; the paper's Table 4),method (methods are "
+                 "always separate)")
+      ->delimiter(',');
+  app.add_option("--grasps", o.grasps,
+                 "one `imdial replay -o` output per predictions file, in order: grasp success = hit at 0.5 and "
+                 "replay failure \"none\" (a dialogue without a line fails)")
+      ->delimiter(',');
   app.add_option("--method", o.method, "method name for lines without \"method\" (default: the file name)");
   app.add_option("--labels", o.labels, "one method name per predictions file, replacing the lines' own (e.g. random,top,infogain)")
       ->delimiter(',');

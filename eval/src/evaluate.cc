@@ -1,5 +1,6 @@
 #include "imdial/eval/evaluate.h"
 
+#include <algorithm>
 #include <limits>
 
 #include "evaluator.h"
@@ -25,8 +26,8 @@ Status EvalOptions::check() const {
   for (double t : thresholds)
     if (!(t > 0 && t <= 1)) return make_error("threshold " + format_tau(t) + " is not in (0, 1]", "--thresholds");
   for (const std::string& b : by)
-    if (b != "split" && b != "category" && b != "method")
-      return make_error("unknown breakdown '" + b + "' (split, category, method)", "--by");
+    if (b != "split" && b != "category" && b != "ambiguity" && b != "method")
+      return make_error("unknown breakdown '" + b + "' (split, category, ambiguity, method)", "--by");
   if (bootstrap < 0) return make_error("must not be negative", "--bootstrap");
   if (!compare.empty() && (compare.size() != 2 || compare[0] == compare[1]))
     return make_error("needs two different method names A,B", "--compare");
@@ -35,6 +36,12 @@ Status EvalOptions::check() const {
     return make_error(std::to_string(labels.size()) + " labels for " + std::to_string(predictions.size()) +
                           " predictions files (one each)",
                       "--labels");
+  if (!grasps.empty() && grasps.size() != predictions.size())
+    return make_error(std::to_string(grasps.size()) + " grasps files for " + std::to_string(predictions.size()) +
+                          " predictions files (one each, in the same order)",
+                      "--grasps");
+  if (!grasps.empty() && std::find(thresholds.begin(), thresholds.end(), internal::kGraspTau) == thresholds.end())
+    return make_error("grasp success counts hits at 0.5: 0.5 must be one of --thresholds", "--grasps");
   for (const std::string& l : labels)
     if (l.empty()) return make_error("a label must not be empty", "--labels");
   return {};
@@ -44,9 +51,10 @@ double Count::rate() const {
   return n > 0 ? static_cast<double>(k) / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
 }
 
-const GroupRow* Report::find(std::string_view method, std::string_view split, std::string_view category) const {
+const GroupRow* Report::find(std::string_view method, std::string_view split, std::string_view category,
+                             std::string_view ambiguity) const {
   for (const GroupRow& r : rows)
-    if (r.method == method && r.split == split && r.category == category) return &r;
+    if (r.method == method && r.split == split && r.category == category && r.ambiguity == ambiguity) return &r;
   return nullptr;
 }
 
@@ -71,6 +79,7 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
     targets.push_back(internal::target_of(r));
   }
   Evaluator ev(std::move(targets), o);
+  for (std::size_t f = 0; f < o.grasps.size(); ++f) ev.add_grasps_file(f, o.grasps[f]);
   for (Error& e : malformed) ev.add_malformed(std::move(e));
   std::size_t hint = 0;
   for (const Prediction& p : predictions) ev.place(ev.prepare(p, hint), p.file);

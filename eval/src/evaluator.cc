@@ -20,10 +20,18 @@ struct Accumulator {
   std::array<std::int64_t, PredictionScore::kMaxThresholds> hits{};
   std::array<std::array<std::int64_t, PredictionScore::kMaxThresholds>, PredictionScore::kMaxRounds> upper{};
   std::array<std::int64_t, PredictionScore::kMaxRounds> interactions{};  // [k - 1]
+  std::int64_t grasp_success = 0, graspable = 0, grasp_no_line = 0;
 
-  void add(const PredictionScore& s, std::size_t n_th, std::size_t T) {
+  // `grasp_hit`: the bit of kGraspTau in s.hits (only read when grasps are joined).
+  void add(const PredictionScore& s, std::size_t n_th, std::size_t T, GraspOutcome grasp = GraspOutcome::kNoLine,
+           std::uint16_t grasp_hit = 0) {
     ++n;
     if (!s.present) ++missing;
+    if (s.present && grasp == GraspOutcome::kNoLine) ++grasp_no_line;
+    if (grasp == GraspOutcome::kGraspable) {
+      ++graspable;
+      grasp_success += (s.hits & grasp_hit) != 0;
+    }
     for (std::size_t i = 0; i < n_th; ++i) hits[i] += (s.hits >> i) & 1u;
     for (std::size_t t = 0; t < T; ++t) {
       const std::uint16_t m = s.rounds == 0 ? 0 : s.upper[std::min<std::size_t>(t, s.rounds - 1)];
@@ -46,7 +54,9 @@ GroupRow make_row(const Accumulator& a, GroupRow row, const std::vector<double>&
                   const EvalOptions& o) {
   row.n = a.n;
   row.missing = a.missing;
-  const std::string base = row.method + "|" + row.split + "|" + row.category + "|";
+  // Ambiguity groups add their name, so the other groups' streams stay as they were.
+  const std::string base = row.method + "|" + row.split + "|" + row.category + "|" +
+                           (row.ambiguity == "all" ? std::string() : row.ambiguity + "|");
   for (std::size_t i = 0; i < th.size(); ++i)
     row.acc.push_back(make_count(a.hits[i], a.n, o.bootstrap, o.seed, base + "acc|" + format_tau(th[i])));
   for (std::size_t t = 0; t < T; ++t) {
@@ -81,6 +91,13 @@ GroupRow make_row(const Accumulator& a, GroupRow row, const std::vector<double>&
     }
     row.efficiency = std::move(e);
   }
+  if (!o.grasps.empty()) {
+    GraspSuccess g;
+    g.success = make_count(a.grasp_success, a.n, o.bootstrap, o.seed, base + "grasp");
+    g.graspable = a.graspable;
+    g.no_line = a.grasp_no_line;
+    row.grasp = g;
+  }
   return row;
 }
 
@@ -101,7 +118,7 @@ std::string format_tau(double tau) {
 }
 
 Target target_of(const Record& r) {
-  return {r.id, r.split, r.regions[static_cast<std::size_t>(r.target)].box, category_of(r)};
+  return {r.id, r.split, r.regions[static_cast<std::size_t>(r.target)].box, category_of(r), r.candidates.size()};
 }
 
 EvalResult Evaluator::finish(std::vector<std::string> files) {
@@ -140,7 +157,15 @@ EvalResult Evaluator::finish(std::vector<std::string> files) {
   // is summed on the fly.
   std::vector<std::vector<std::uint16_t>> hits(M, std::vector<std::uint16_t>(records.size(), 0));
 
-  const bool by_split = has(o.by, "split"), by_category = has(o.by, "category");
+  const bool by_split = has(o.by, "split"), by_category = has(o.by, "category"), by_ambiguity = has(o.by, "ambiguity");
+  // The grasps file of each placed prediction's file (files_ are in placement order).
+  std::vector<const std::vector<GraspOutcome>*> grasps_of_file(files_.size(), nullptr);
+  for (std::size_t f = 0; f < files_.size(); ++f)
+    for (std::size_t g = 0; g < grasps_.size() && g < o.predictions.size(); ++g)
+      if (o.predictions[g].string() == files_[f]) grasps_of_file[f] = &grasps_[g];
+  const auto grasp_tau = std::find(th.begin(), th.end(), kGraspTau);
+  const std::uint16_t grasp_hit =
+      grasp_tau == th.end() ? 0 : static_cast<std::uint16_t>(1u << static_cast<std::size_t>(grasp_tau - th.begin()));
   std::vector<std::string> categories;
   std::vector<std::size_t> category_index(records.size());
   if (by_category) {
@@ -158,6 +183,7 @@ EvalResult Evaluator::finish(std::vector<std::string> files) {
     Accumulator all;
     std::array<Accumulator, 6> per_split;
     std::vector<Accumulator> per_category(categories.size());
+    std::array<Accumulator, 2> per_ambiguity;  // [0] ambiguous, [1] non-ambiguous
     for (std::size_t r = 0; r < records.size(); ++r) {
       const auto split = static_cast<std::size_t>(records[r].split);
       if (!evaluated_[m][split]) continue;
@@ -168,9 +194,12 @@ EvalResult Evaluator::finish(std::vector<std::string> files) {
         report.missing.push_back({report.methods[m], rec.id, std::string(to_string(rec.split)), "no valid prediction"});
       }
       hits[m][r] = s.hits;
-      all.add(s, th.size(), T);
-      if (by_split) per_split[split].add(s, th.size(), T);
-      if (by_category) per_category[category_index[r]].add(s, th.size(), T);
+      GraspOutcome grasp = GraspOutcome::kNoLine;
+      if (s.present && grasps_of_file[placed_[m][r].file]) grasp = (*grasps_of_file[placed_[m][r].file])[r];
+      all.add(s, th.size(), T, grasp, grasp_hit);
+      if (by_split) per_split[split].add(s, th.size(), T, grasp, grasp_hit);
+      if (by_category) per_category[category_index[r]].add(s, th.size(), T, grasp, grasp_hit);
+      if (by_ambiguity) per_ambiguity[rec.initial_candidates >= 2 ? 0 : 1].add(s, th.size(), T, grasp, grasp_hit);
     }
     GroupRow base;
     base.method = report.methods[m];
@@ -190,6 +219,13 @@ EvalResult Evaluator::finish(std::vector<std::string> files) {
         row.dimension = "category";
         row.category = categories[c];
         report.rows.push_back(make_row(per_category[c], row, th, T, o));
+      }
+    if (by_ambiguity)
+      for (std::size_t a = 0; a < per_ambiguity.size(); ++a) {
+        GroupRow row = base;
+        row.dimension = "ambiguity";
+        row.ambiguity = std::string(a == 0 ? kAmbiguous : kNonAmbiguous);
+        report.rows.push_back(make_row(per_ambiguity[a], row, th, T, o));
       }
     std::array<bool, 6> in_data{};
     for (const Target& r : records) in_data[static_cast<std::size_t>(r.split)] = true;

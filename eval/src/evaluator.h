@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
@@ -23,7 +24,14 @@ struct Target {
   Split split = Split::kUnassigned;
   Box box;
   std::string category;  // category_of()
+  std::size_t initial_candidates = 0;  // |R_0|: ambiguous when >= 2 (--by ambiguity)
 };
+
+// Grasp success counts hits at this threshold (the paper's object discovery).
+inline constexpr double kGraspTau = 0.5;
+
+// A dialogue's grasp outcome from a GRASPS.jsonl line (grasps.cc).
+enum class GraspOutcome : std::int8_t { kNoLine, kNotGraspable, kGraspable };
 
 // The target of a record whose target index is in range.
 Target target_of(const Record& record);
@@ -112,6 +120,10 @@ class Evaluator {
 
   void add_malformed(Error e) { malformed_.push_back(std::move(e)); }
 
+  // Reads `imdial replay -o` output for the predictions file options.predictions[file]: one
+  // outcome per record, joined by id (grasps.cc). Its errors are input errors.
+  void add_grasps_file(std::size_t file, const std::filesystem::path& path);
+
   EvalResult finish(std::vector<std::string> files);
 
  private:
@@ -139,6 +151,7 @@ class Evaluator {
   std::vector<std::string> files_;
   std::vector<Error> malformed_, errors_;
   std::vector<std::size_t> duplicates_;
+  std::vector<std::vector<GraspOutcome>> grasps_;  // [predictions file option][record]
 };
 
 // The prediction files' names, for the report.

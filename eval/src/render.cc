@@ -1,4 +1,4 @@
-// The report's five renderings. Text and md are for people (counts beside every percentage),
+// The report's renderings but latex (render_latex.cc). Text and md are for people (counts beside every percentage),
 // csv and json for programs (every number, shortest round-trip form), latex for the paper.
 #include <algorithm>
 #include <cmath>
@@ -6,18 +6,12 @@
 #include <string>
 
 #include "imdial/eval/evaluate.h"
+#include "render_internal.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/record.h"
 
 namespace imdial::eval {
-namespace {
-
-std::string num(double v) {
-  if (!std::isfinite(v)) return "";
-  std::string s;
-  append_json_number(s, v);
-  return s;
-}
+namespace internal {
 
 std::string fixed(double v, int digits) {
   if (!std::isfinite(v)) return "-";
@@ -30,6 +24,32 @@ std::string tau_str(double tau) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", tau);
   return buf;
+}
+
+std::string rule_text(HitRule r) {
+  return r == HitRule::kPaper ? "IoU > 0.5 (paper)" : "IoU >= 0.5 with overlap (reference code)";
+}
+
+// The scoring settings, printed in every report: the hit rule of Acc@tau and the upper bound,
+// the efficiency rule, and the IoU arithmetic (eval/README.md, "Settings").
+std::string iou_text(IouArithmetic a) {
+  return a == IouArithmetic::kFloat32 ? "IoU in float32 (the reference's arithmetic)" : "IoU in double (--iou double)";
+}
+std::string scoring_text(const Report& rep) {
+  return "hit: IoU >= tau with overlap (reference code); " + iou_text(rep.iou) + "; dialogue end: " +
+         rule_text(rep.efficiency);
+}
+
+}  // namespace internal
+namespace {
+
+using namespace internal;
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "";
+  std::string s;
+  append_json_number(s, v);
+  return s;
 }
 
 std::string pct(double v) { return std::isfinite(v) ? fixed(100 * v, 1) + "%" : "-"; }
@@ -56,20 +76,6 @@ std::string p_str(double p) {
   if (p < 1e-4) std::snprintf(buf, sizeof buf, "%.2e", p);
   else std::snprintf(buf, sizeof buf, "%.4f", p);
   return buf;
-}
-
-std::string rule_text(HitRule r) {
-  return r == HitRule::kPaper ? "IoU > 0.5 (paper)" : "IoU >= 0.5 with overlap (reference code)";
-}
-
-// The scoring settings, printed in every report: the hit rule of Acc@tau and the upper bound,
-// the efficiency rule, and the IoU arithmetic (eval/README.md, "Settings").
-std::string iou_text(IouArithmetic a) {
-  return a == IouArithmetic::kFloat32 ? "IoU in float32 (the reference's arithmetic)" : "IoU in double (--iou double)";
-}
-std::string scoring_text(const Report& rep) {
-  return "hit: IoU >= tau with overlap (reference code); " + iou_text(rep.iou) + "; dialogue end: " +
-         rule_text(rep.efficiency);
 }
 
 // A table rendered as aligned text or as markdown.
@@ -122,23 +128,39 @@ std::string render_human(const Report& rep, bool md) {
   for (std::size_t m = 0; m < rep.methods.size(); ++m)
     if (!rep.method_settings[m].empty()) out += (md ? "\n" : "") + rep.methods[m] + " settings: " + rep.method_settings[m] + "\n";
 
+  // The ambiguity column only when --by ambiguity asked for it (the other tables keep their columns).
+  const bool by_ambiguity = std::any_of(rep.rows.begin(), rep.rows.end(), [](const GroupRow& r) { return r.ambiguity != "all"; });
+  auto group = [&](const GroupRow& r) {
+    std::vector<std::string> cells = {r.method, r.split, r.category};
+    if (by_ambiguity) cells.push_back(r.ambiguity);
+    return cells;
+  };
+  auto group_header = [&](std::vector<std::string> rest) {
+    std::vector<std::string> cells = {"method", "split", "category"};
+    if (by_ambiguity) cells.push_back("ambiguity");
+    cells.insert(cells.end(), rest.begin(), rest.end());
+    return cells;
+  };
   heading("Accuracy (Acc@tau: the final box hits r*; counts, percentage, 95% interval)");
   Table acc;
-  acc.header = {"method", "split", "category", "n", "missing"};
+  acc.header = group_header({"n", "missing"});
   for (double t : rep.thresholds) acc.header.push_back("Acc@" + tau_str(t));
   for (const GroupRow& r : rep.rows) {
-    std::vector<std::string> row = {r.method, r.split, r.category, std::to_string(r.n), std::to_string(r.missing)};
+    std::vector<std::string> row = group(r);
+    row.push_back(std::to_string(r.n));
+    row.push_back(std::to_string(r.missing));
     for (const Count& c : r.acc) row.push_back(count_cell(c));
     acc.rows.push_back(std::move(row));
   }
   out += acc.render(md);
 
   Table ub;
-  ub.header = {"method", "split", "category", "T"};
+  ub.header = group_header({"T"});
   for (double t : rep.thresholds) ub.header.push_back("UB@" + tau_str(t));
   for (const GroupRow& r : rep.rows)
     for (std::size_t t = 0; t < r.upper.size(); ++t) {
-      std::vector<std::string> row = {r.method, r.split, r.category, std::to_string(t + 1)};
+      std::vector<std::string> row = group(r);
+      row.push_back(std::to_string(t + 1));
       for (const Count& c : r.upper[t]) row.push_back(count_cell(c));
       ub.rows.push_back(std::move(row));
     }
@@ -148,7 +170,7 @@ std::string render_human(const Report& rep, bool md) {
   }
 
   Table ce;
-  ce.header = {"method", "split", "category", "n", "mean", "95% interval", "ended after k = 1, 2, ..."};
+  ce.header = group_header({"n", "mean", "95% interval", "ended after k = 1, 2, ..."});
   for (const GroupRow& r : rep.rows) {
     if (!r.efficiency) continue;
     const Efficiency& e = *r.efficiency;
@@ -156,11 +178,28 @@ std::string render_human(const Report& rep, bool md) {
     if (e.bootstrap) iv += " boot " + interval_fixed(*e.bootstrap, 2);
     std::string hist;
     for (std::size_t k = 0; k < e.histogram.size(); ++k) hist += (k ? " " : "") + std::to_string(e.histogram[k]);
-    ce.rows.push_back({r.method, r.split, r.category, std::to_string(e.n), fixed(e.mean, 2), iv, hist});
+    std::vector<std::string> row = group(r);
+    for (std::string c : {std::to_string(e.n), fixed(e.mean, 2), iv, hist}) row.push_back(std::move(c));
+    ce.rows.push_back(std::move(row));
   }
   if (!ce.rows.empty()) {
     heading("Communicative efficiency (interactions until " + rule_text(rep.efficiency) + "; the dialogue ends there; 1..T)");
     out += ce.render(md);
+  }
+
+  Table gs;
+  gs.header = group_header({"n", "grasp success", "graspable", "no grasps line"});
+  for (const GroupRow& r : rep.rows) {
+    if (!r.grasp) continue;
+    std::vector<std::string> row = group(r);
+    for (std::string c : {std::to_string(r.n), count_cell(r.grasp->success), std::to_string(r.grasp->graspable),
+                          std::to_string(r.grasp->no_line)})
+      row.push_back(std::move(c));
+    gs.rows.push_back(std::move(row));
+  }
+  if (!gs.rows.empty()) {
+    heading("Grasp success (the final box hits r* at 0.5 and its replay line has failure \"none\"; no line = failure)");
+    out += gs.render(md);
   }
 
   if (!rep.comparisons.empty()) {
@@ -214,15 +253,15 @@ std::string csv_field(const std::string& s) {
 }
 
 constexpr const char* kCsvHeader =
-    "kind,method,method_b,split,category,id,metric,tau,rounds,k,n,value,low,high,boot_low,boot_high,p_value,boot_p,a_only,b_only";
+    "kind,method,method_b,split,category,id,metric,tau,rounds,k,n,value,low,high,boot_low,boot_high,p_value,boot_p,a_only,b_only,ambiguity";
 
 struct CsvRow {
   // Default member initializers keep designated initialisation free of -Wmissing-field-initializers.
   std::string kind{}, method{}, method_b{}, split{}, category{}, id{}, metric{}, tau{}, rounds{}, k{}, n{}, value{},
-      low{}, high{}, boot_low{}, boot_high{}, p_value{}, boot_p{}, a_only{}, b_only{};
+      low{}, high{}, boot_low{}, boot_high{}, p_value{}, boot_p{}, a_only{}, b_only{}, ambiguity{};
   std::string str() const {
     const std::string* f[] = {&kind, &method, &method_b, &split, &category, &id, &metric, &tau, &rounds, &k,
-                              &n, &value, &low, &high, &boot_low, &boot_high, &p_value, &boot_p, &a_only, &b_only};
+                              &n, &value, &low, &high, &boot_low, &boot_high, &p_value, &boot_p, &a_only, &b_only, &ambiguity};
     std::string out;
     for (std::size_t i = 0; i < std::size(f); ++i) out += (i ? "," : "") + csv_field(*f[i]);
     return out + "\n";
@@ -230,7 +269,8 @@ struct CsvRow {
 };
 
 CsvRow group_row(const GroupRow& g, std::string metric) {
-  return {.kind = "group", .method = g.method, .split = g.split, .category = g.category, .metric = std::move(metric)};
+  return {.kind = "group", .method = g.method, .split = g.split, .category = g.category, .metric = std::move(metric),
+          .ambiguity = g.ambiguity};
 }
 
 void fill_count(CsvRow& r, const Count& c) {
@@ -259,6 +299,20 @@ std::string render_csv(const Report& rep) {
       r.tau = num(rep.thresholds[i]);
       fill_count(r, g.acc[i]);
       out += r.str();
+    }
+    if (g.grasp) {
+      CsvRow r = group_row(g, "grasp_success");
+      r.tau = "0.5";
+      fill_count(r, g.grasp->success);
+      out += r.str();
+      CsvRow a = group_row(g, "graspable");
+      a.k = std::to_string(g.grasp->graspable);
+      a.n = std::to_string(g.n);
+      out += a.str();
+      CsvRow l = group_row(g, "no_grasps_line");
+      l.k = std::to_string(g.grasp->no_line);
+      l.n = std::to_string(g.n);
+      out += l.str();
     }
     for (std::size_t t = 0; t < g.upper.size(); ++t)
       for (std::size_t i = 0; i < g.upper[t].size(); ++i) {
@@ -350,7 +404,7 @@ std::string render_json(const Report& rep) {
   w.end_array().key("groups").begin_array();
   for (const GroupRow& g : rep.rows) {
     w.begin_object().key("dimension").value(g.dimension).key("method").value(g.method);
-    w.key("split").value(g.split).key("category").value(g.category);
+    w.key("split").value(g.split).key("category").value(g.category).key("ambiguity").value(g.ambiguity);
     w.key("n").value(g.n).key("missing").value(g.missing).key("acc").begin_array();
     for (std::size_t i = 0; i < g.acc.size(); ++i) {
       w.begin_object().key("tau").value(rep.thresholds[i]);
@@ -365,6 +419,11 @@ std::string render_json(const Report& rep) {
         w.end_object();
       }
     w.end_array();
+    if (g.grasp) {
+      w.key("grasp").begin_object().key("tau").value(0.5);
+      jcount(w, g.grasp->success);
+      w.key("graspable").value(g.grasp->graspable).key("no_line").value(g.grasp->no_line).end_object();
+    }
     if (g.efficiency) {
       const Efficiency& e = *g.efficiency;
       w.key("interactions").begin_object().key("n").value(e.n).key("mean");
@@ -406,148 +465,6 @@ std::string render_json(const Report& rep) {
   return w.take() + "\n";
 }
 
-// --- latex ----------------------------------------------------------------------------------
-
-std::string tex_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': case '%': case '$': case '#': case '_': case '{': case '}': out += '\\'; out += c; break;
-      case '~': out += "\\textasciitilde{}"; break;
-      case '^': out += "\\textasciicircum{}"; break;
-      case '\\': out += "\\textbackslash{}"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-std::string split_title(std::string_view split) {
-  if (split == "val") return "Validation";
-  if (split == "test-seen") return "Test-Seen";
-  if (split == "test-unseen") return "Test-Unseen";
-  if (split == "test-cluttered") return "Test-Cluttered";
-  if (split == "train") return "Train";
-  return "Unassigned";
-}
-
-// Marks the best value of each column bold and the runner-up underlined, as the paper does.
-void mark_best(std::vector<std::vector<std::string>>& cells, const std::vector<std::vector<double>>& values,
-               bool lower_is_better) {
-  if (values.empty()) return;
-  for (std::size_t col = 0; col < values[0].size(); ++col) {
-    std::vector<double> v;
-    for (const auto& row : values)
-      if (std::isfinite(row[col])) v.push_back(row[col]);
-    if (v.size() < 2) continue;
-    std::sort(v.begin(), v.end());
-    if (!lower_is_better) std::reverse(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-    for (std::size_t r = 0; r < values.size(); ++r) {
-      if (!std::isfinite(values[r][col])) continue;
-      if (values[r][col] == v[0]) cells[r][col] = "\\textbf{" + cells[r][col] + "}";
-      else if (v.size() > 1 && values[r][col] == v[1]) cells[r][col] = "\\underline{" + cells[r][col] + "}";
-    }
-  }
-}
-
-std::string render_latex(const Report& rep) {
-  std::vector<std::string> splits;  // splits with a row for some method, in the paper's order
-  for (std::string_view s : {"val", "test-seen", "test-unseen", "test-cluttered", "train", "unassigned"})
-    for (const GroupRow& g : rep.rows)
-      if (g.dimension == "split" && g.split == s) {
-        splits.push_back(std::string(s));
-        break;
-      }
-  const bool by_split = !splits.empty();
-  if (!by_split) splits.push_back("all");
-  auto row_of = [&](const std::string& method, const std::string& split) {
-    return rep.find(method, split, "all");
-  };
-  const std::size_t K = rep.thresholds.size();
-  std::string out;
-  out += "% imdial eval: " + tex_escape(rep.dataset) + ", " + std::to_string(rep.records) + " dialogues. ";
-  out += "Needs booktabs and multirow.\n";
-  out += "% scoring: " + scoring_text(rep) + "\n";
-  out += "\\begin{table*}[t]\n  \\centering\n";
-  out += "  \\caption{\\textnormal{\\textbf{Results on the offline experiments.}}}\n";
-  out += "  \\begin{tabular}{l" + std::string(K * splits.size(), 'c') + "}\n    \\toprule\n";
-  out += "    \\multirow{2}{*}{}";
-  for (const auto& s : splits) out += " & \\multicolumn{" + std::to_string(K) + "}{c}{" + (by_split ? split_title(s) : "All") + "}";
-  out += " \\\\\n    ";
-  for (std::size_t i = 0; i < splits.size(); ++i)
-    out += "\\cmidrule(lr){" + std::to_string(2 + i * K) + "-" + std::to_string(1 + (i + 1) * K) + "}";
-  out += "\n    Method";
-  for (std::size_t i = 0; i < splits.size(); ++i)
-    for (double t : rep.thresholds) out += " & Acc$@" + tau_str(t) + "$";
-  out += " \\\\\n    \\midrule\n";
-  std::vector<std::vector<std::string>> cells;
-  std::vector<std::vector<double>> values;
-  for (const std::string& m : rep.methods) {
-    std::vector<std::string> c;
-    std::vector<double> v;
-    for (const auto& s : splits) {
-      const GroupRow* g = row_of(m, s);
-      for (std::size_t i = 0; i < K; ++i) {
-        if (!g) {
-          c.push_back("-");
-          v.push_back(std::nan(""));
-        } else {
-          const double r = g->acc[i].rate();
-          c.push_back(fixed(100 * r, 0) + "\\%");
-          v.push_back(std::round(100 * r));
-        }
-      }
-    }
-    cells.push_back(std::move(c));
-    values.push_back(std::move(v));
-  }
-  mark_best(cells, values, false);
-  for (std::size_t m = 0; m < rep.methods.size(); ++m) {
-    out += "    " + tex_escape(rep.methods[m]);
-    for (const auto& c : cells[m]) out += " & " + c;
-    out += " \\\\\n";
-  }
-  out += "    \\bottomrule\n  \\end{tabular}\n  \\label{tab:offline}\n\\end{table*}\n";
-
-  // Table 3: average interactions per split, for methods with rounds.
-  std::vector<std::string> ce_methods;
-  for (const std::string& m : rep.methods) {
-    const GroupRow* g = rep.find(m);
-    if (g && g->efficiency) ce_methods.push_back(m);
-  }
-  if (ce_methods.empty()) return out;
-  out += "\n\\begin{table}[t]\n  \\centering\n";
-  out += "  \\caption{\\textnormal{\\textbf{Analysis of Communicative Efficiency.} $\\downarrow$ indicates lower is better.}}\n";
-  out += "  \\begin{tabular}{l" + std::string(splits.size(), 'c') + "}\n    \\toprule\n";
-  out += "    \\multirow{2}{*}{} & \\multicolumn{" + std::to_string(splits.size()) + "}{c}{Avg. \\# of Interactions $\\downarrow$}\\\\\n";
-  out += "    \\cmidrule(lr){2-" + std::to_string(1 + splits.size()) + "}\n    Method";
-  for (const auto& s : splits) out += " & " + (by_split ? split_title(s) : std::string("All"));
-  out += " \\\\\n    \\midrule\n";
-  cells.clear();
-  values.clear();
-  for (const std::string& m : ce_methods) {
-    std::vector<std::string> c;
-    std::vector<double> v;
-    for (const auto& s : splits) {
-      const GroupRow* g = row_of(m, s);
-      const double mean = g && g->efficiency ? g->efficiency->mean : std::nan("");
-      c.push_back(fixed(mean, 2));
-      v.push_back(std::isfinite(mean) ? std::round(mean * 100) / 100 : mean);
-    }
-    cells.push_back(std::move(c));
-    values.push_back(std::move(v));
-  }
-  mark_best(cells, values, true);
-  for (std::size_t m = 0; m < ce_methods.size(); ++m) {
-    out += "    " + tex_escape(ce_methods[m]);
-    for (const auto& c : cells[m]) out += " & " + c;
-    out += " \\\\\n";
-  }
-  out += "    \\bottomrule\n  \\end{tabular}\n  \\label{tab:ce}\n\\end{table}\n";
-  return out;
-}
-
 }  // namespace
 
 std::string render_report(const Report& report, ReportFormat format) {
@@ -556,7 +473,7 @@ std::string render_report(const Report& report, ReportFormat format) {
     case ReportFormat::kMarkdown: return render_human(report, true);
     case ReportFormat::kCsv: return render_csv(report);
     case ReportFormat::kJson: return render_json(report);
-    case ReportFormat::kLatex: return render_latex(report);
+    case ReportFormat::kLatex: return internal::render_latex(report);
   }
   return {};
 }

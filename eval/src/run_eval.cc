@@ -84,6 +84,7 @@ EvalResult run_eval(const EvalOptions& o) {
     result.errors = std::move(dataset_errors);
     return result;
   }
+  for (std::size_t f = 0; f < o.grasps.size(); ++f) ev.add_grasps_file(f, o.grasps[f]);
   for (std::size_t f = 0; f < o.predictions.size(); ++f) {
     const auto& file = o.predictions[f];
     // Lines without a method take --method or the file name (read_predictions_file's rule).

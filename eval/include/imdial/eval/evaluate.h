@@ -26,8 +26,9 @@ struct EvalOptions {
   std::vector<std::filesystem::path> predictions;  // files (JSON Lines)
   std::filesystem::path dataset;                   // the IM-Dial file the ids refer to
   std::vector<double> thresholds = {0.5, 0.9};     // tau values, each in (0, 1]
-  // Breakdowns besides the per-method totals: any of "split", "category", "method" (methods are
-  // always reported separately, so "method" adds nothing).
+  // Breakdowns besides the per-method totals: any of "split", "category", "ambiguity" (the
+  // record's initial candidates R_0: "ambiguous" when |R_0| >= 2, else "non-ambiguous"), "method"
+  // (methods are always reported separately, so "method" adds nothing).
   std::vector<std::string> by;
   std::string method;            // method name for lines without one (default: the file name)
   // One name per predictions file, given to every line of that file in place of its "method"
@@ -42,6 +43,9 @@ struct EvalOptions {
   // How IoU is computed for every hit (Acc@tau, upper bound, efficiency): the reference's float32
   // by default; kDouble is --iou double.
   IouArithmetic iou = kDefaultIouArithmetic;
+  // `imdial replay -o` outputs (GRASPS.jsonl), one per predictions file, in the same order: the
+  // grasp outcome of each dialogue, joined by id (grasp success, eval/README.md "Table 4").
+  std::vector<std::filesystem::path> grasps;
   bool lenient = false;          // malformed lines count as missing instead of failing the run
   std::filesystem::path viz_dir; // --viz DIR; empty = none
   double viz_tau = 0.5;          // the threshold that decides "failure" in the viz index
@@ -64,11 +68,24 @@ struct Efficiency {
   std::vector<std::int64_t> histogram;  // [k - 1] = dialogues that ended after k interactions
 };
 
+// Grasp success of a group (--grasps): dialogues whose final box hits r* at 0.5 and whose replay
+// line says the grasp was planned ("failure": "none").
+struct GraspSuccess {
+  Count success;              // k: hit at 0.5 and graspable; n: dialogues in the group
+  std::int64_t graspable = 0; // replay lines with "failure": "none", hit or not
+  std::int64_t no_line = 0;   // dialogues with a prediction but no replay line (failures)
+};
+
+// The --by ambiguity groups (the record's |R_0| >= 2 or not).
+inline constexpr std::string_view kAmbiguous = "ambiguous";
+inline constexpr std::string_view kNonAmbiguous = "non-ambiguous";
+
 struct GroupRow {
-  std::string dimension = "all";  // "all", "split" or "category"
+  std::string dimension = "all";  // "all", "split", "category" or "ambiguity"
   std::string method;
   std::string split = "all";
   std::string category = "all";
+  std::string ambiguity = "all";  // "all", kAmbiguous or kNonAmbiguous
   std::int64_t n = 0;        // dialogues in the group
   std::int64_t missing = 0;  // of which without a (valid) prediction
   std::vector<Count> acc;    // one per threshold
@@ -76,6 +93,7 @@ struct GroupRow {
   // has no rounds.
   std::vector<std::vector<Count>> upper;
   std::optional<Efficiency> efficiency;  // when the method has rounds
+  std::optional<GraspSuccess> grasp;     // with --grasps
 };
 
 struct Comparison {
@@ -116,7 +134,7 @@ struct Report {
   std::vector<std::string> notes;    // e.g. splits not evaluated for a method
 
   const GroupRow* find(std::string_view method, std::string_view split = "all",
-                       std::string_view category = "all") const;
+                       std::string_view category = "all", std::string_view ambiguity = "all") const;
 };
 
 // In memory: `predictions` against `records`. Input errors (unknown ids, duplicate lines, bad
@@ -134,7 +152,7 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
 EvalResult run_eval(const EvalOptions& options);
 
 // The report as text (aligned tables), md, csv (one tidy row per number), json, or latex (the
-// paper's Table 1 and Table 3).
+// paper's Table 1 and Table 3, and Table 4 with --by ambiguity).
 std::string render_report(const Report& report, ReportFormat format);
 
 // 0 ok, 1 when predictions were missing or malformed (lenient).
