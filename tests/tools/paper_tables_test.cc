@@ -221,11 +221,25 @@ TEST_F(PaperTables, Table4UnknownGraspIdIsExit2WithFileAndLine) {
 
 TEST_F(PaperTables, Figure4Sweep) {
   auto r = run_imdial({"sweep", at("splits/val.imdial.jsonl"), "--modules", "baseline:" + at("baseline.json"),
-                       "--lambda", "0,1", "--rounds", "1,2", "--jobs", "2", "-o", at("sweep")});
+                       "--lambda", "0,1", "--rounds", "1,2", "--tau", "0.5", "--jobs", "2", "-o", at("sweep")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::is_regular_file(at("sweep/sweep.png")));
   const auto rows = testing::lines_of(slurp(at("sweep/sweep.csv")));
-  EXPECT_EQ(rows.size(), 1u + 4u) << slurp(at("sweep/sweep.csv"));  // header + 2 lambdas x 2 T
+  ASSERT_EQ(rows.size(), 1u + 4u) << slurp(at("sweep/sweep.csv"));  // header + 2 lambdas x 2 T
+  EXPECT_EQ(rows[0], "lambda,rounds,accuracy,upper_bound,hits,n");
+  // Each grid point's accuracy is imdial eval's Acc@0.5 of that point's traces.
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::string lambda = rows[i].substr(0, rows[i].find(','));
+    const std::string rounds = rows[i].substr(lambda.size() + 1, rows[i].find(',', lambda.size() + 1) - lambda.size() - 1);
+    const std::string json = eval({at("sweep/traces-T" + rounds + "-lambda" + lambda + ".jsonl"), "--dataset",
+                                   at("splits/val.imdial.jsonl")},
+                                  "json");
+    simdjson::dom::parser parser;
+    simdjson::dom::element doc = parser.parse(json);
+    simdjson::dom::element acc = doc["groups"].at(0)["acc"].at(0);
+    const std::string hits_n = "," + std::to_string(std::int64_t(acc["k"])) + "," + std::to_string(std::int64_t(acc["n"]));
+    EXPECT_TRUE(rows[i].ends_with(hits_n)) << rows[i] << " vs eval " << hits_n;
+  }
 }
 
 }  // namespace
