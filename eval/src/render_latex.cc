@@ -77,8 +77,12 @@ std::string render_tables_1_and_3(const Report& rep) {
   out += "% imdial eval: " + tex_escape(rep.dataset) + ", " + std::to_string(rep.records) + " dialogues. ";
   out += "Needs booktabs and multirow.\n";
   out += "% scoring: " + scoring_text(rep) + "\n";
-  out += "\\begin{table*}[t]\n  \\centering\n";
-  out += "  \\caption{\\textnormal{\\textbf{Results on the offline experiments.}}}\n";
+  // One split is the paper's Table 2 (val only, with Acc@0.1): its float, caption and label.
+  const bool table2 = splits.size() == 1;
+  const std::string env = table2 ? "table" : "table*";
+  out += "\\begin{" + env + "}[t]\n  \\centering\n";
+  out += table2 ? "  \\caption{\\textnormal{\\textbf{Comparison with the Multimodal Foundation Model.}}}\n"
+                : "  \\caption{\\textnormal{\\textbf{Results on the offline experiments.}}}\n";
   // The paper's GDH column: methods named "...+GDH" are listed after the others, under their base
   // name with a check mark.
   std::vector<std::string> methods;
@@ -135,7 +139,8 @@ std::string render_tables_1_and_3(const Report& rep) {
     for (const auto& c : cells[m]) out += " & " + c;
     out += " \\\\\n";
   }
-  out += "    \\bottomrule\n  \\end{tabular}\n  \\label{tab:offline}\n\\end{table*}\n";
+  out += "    \\bottomrule\n  \\end{tabular}\n  \\label{" + std::string(table2 ? "tab:mfm" : "tab:offline") + "}\n\\end{" + env +
+         "}\n";
 
   // Table 3: average interactions per split, for methods with rounds.
   std::vector<std::string> ce_methods;

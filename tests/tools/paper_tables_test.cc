@@ -136,8 +136,12 @@ TEST_F(PaperTables, Table2ThreeThresholdsOnVal) {
   const std::string tex = eval(args, "latex");
   const std::string json = eval(args, "json");
   EXPECT_NE(tex.find("\\begin{tabular}{lccc}"), std::string::npos) << tex;
-  const std::string table1 = tex.substr(0, tex.find("\\label{tab:offline}"));
-  EXPECT_EQ(table1.find("\\multicolumn"), std::string::npos) << tex;  // one split: no split header
+  // The paper's Table 2: its own caption and label, and no split header.
+  EXPECT_NE(tex.find("\\caption{\\textnormal{\\textbf{Comparison with the Multimodal Foundation Model.}}}"), std::string::npos)
+      << tex;
+  const std::string table2 = tex.substr(0, tex.find("\\label{tab:mfm}"));
+  ASSERT_NE(table2.size(), tex.size()) << tex;
+  EXPECT_EQ(table2.find("\\multicolumn"), std::string::npos) << tex;  // one split: no split header
   EXPECT_NE(tex.find("    Method & Acc$@0.1$ & Acc$@0.5$ & Acc$@0.9$ \\\\"), std::string::npos) << tex;
   const auto cells = latex_row(tex, "PROGrasp");
   ASSERT_EQ(cells.size(), 4u) << tex;
