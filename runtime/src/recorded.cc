@@ -30,16 +30,15 @@ class ReplayBackend : public ModuleBackend {
  public:
   ReplayBackend(std::string file, std::map<std::string, std::vector<Trip>> trips)
       : file_(std::move(file)), trips_by_id_(std::move(trips)) {
-    // The recorded run's backend resolved question refs exactly when it was sent some; the replay
-    // says the same, so the runtime makes the same requests.
+    // The replay declares what the recorded run's backend declared, so the runtime makes the same
+    // requests: it resolved question refs exactly when it was sent some, and it had per-box
+    // propose scores exactly when no trip is a lone score call (SilentGrasp's and GDH's rescoring,
+    // which no other trip is).
     for (const auto& [id, list] : trips_by_id_)
-      for (const Trip& t : list)
+      for (const Trip& t : list) {
         for (const ModuleCall& c : t.calls) question_refs_ = question_refs_ || c.question_from.has_value();
-    // SilentGrasp and GDH rescore their proposals in a trip of one score call, which no other trip
-    // is; the recorded run's backend declared per-box propose scores exactly when it has none.
-    for (const auto& [id, list] : trips_by_id_)
-      for (const Trip& t : list)
         if (t.calls.size() == 1 && t.calls[0].kind == CallKind::kScore) propose_scores_ = false;
+      }
   }
   bool resolves_question_refs() const override { return question_refs_; }
   bool propose_scores_are_vg_scores() const override { return propose_scores_; }
