@@ -1,6 +1,7 @@
 # imdial_formats: the bottom layer. Depends only on third-party libraries.
 add_library(imdial_formats
   src/atomic_file.cc
+  src/input_file.cc
   src/box.cc
   src/chart.cc
   src/drawing.cc

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <stdexcept>
 
 #include "imdial/formats/json.h"
@@ -34,6 +35,54 @@ int exit_code(ExitCode code) { return static_cast<int>(code); }
 
 int report_error(const Error& error) {
   std::cerr << "imdial: " << error.str() << '\n';
+  return exit_code(ExitCode::kInput);
+}
+
+namespace {
+
+// "point cloud 'a' not found under --images (tried x, y)" -> "point cloud '…' not found under --images"
+std::string cause_of(const Error& e) {
+  std::string out;
+  int depth = 0;
+  bool quoted = false;
+  for (char c : e.message) {
+    if (c == '\'' && depth == 0) {
+      quoted = !quoted;
+      if (quoted) out += "'…'";
+      continue;
+    }
+    if (quoted) continue;
+    if (c == '(') ++depth;
+    if (depth == 0) out += c;
+    if (c == ')' && depth > 0) --depth;
+  }
+  for (const char* gap : {" ;", " ,", "  "})
+    for (auto at = out.find(gap); at != std::string::npos; at = out.find(gap)) out.erase(at, 1);
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  const auto colon = e.field.rfind(": ");
+  const std::string field = colon == std::string::npos ? e.field : e.field.substr(colon + 2);
+  return field.empty() ? out : field + ": " + out;
+}
+
+}  // namespace
+
+std::vector<std::string> summarised_error_lines(const std::vector<Error>& errors, std::size_t keep) {
+  std::map<std::string, std::size_t> count;
+  for (const Error& e : errors) ++count[cause_of(e)];
+  std::map<std::string, std::size_t> shown;
+  std::vector<std::string> out;
+  for (const Error& e : errors) {
+    const std::string cause = cause_of(e);
+    const std::size_t n = ++shown[cause];
+    if (n <= keep) out.push_back("imdial: " + e.str());
+    if (n == keep && count[cause] > keep)
+      out.push_back("imdial: ... and " + std::to_string(count[cause] - keep) + " more like the last (" + cause + ")");
+  }
+  return out;
+}
+
+int report_errors_summarised(const std::vector<Error>& errors) {
+  for (const std::string& line : summarised_error_lines(errors)) std::cerr << line << '\n';
   return exit_code(ExitCode::kInput);
 }
 

@@ -44,6 +44,13 @@ int parse(CLI::App& app, int argc, char** argv);
 // Prints "imdial: <error>" on stderr, one line each; returns ExitCode::kInput.
 int report_errors(const std::vector<Error>& errors);
 int report_error(const Error& error);
+// The lines report_errors prints for errors that repeat one cause many times (a missing folder
+// hit by every task): the first `keep` of each cause as they are, then one line for the rest,
+// "... and N more like the last (<cause>)". The cause is the message with its quoted names and
+// its parenthesised details left out. Order is kept.
+std::vector<std::string> summarised_error_lines(const std::vector<Error>& errors, std::size_t keep = 3);
+// Prints summarised_error_lines on stderr; returns ExitCode::kInput.
+int report_errors_summarised(const std::vector<Error>& errors);
 int exit_code(ExitCode code);
 // Prints "imdial: warning: <warning>" on stderr, one line each.
 void report_warnings(const std::vector<std::string>& warnings);

@@ -4,6 +4,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "imdial/converters/labelstudio.h"
+#include "imdial/formats/text.h"
 
 namespace imdial::tools {
 
@@ -20,7 +21,9 @@ int run_ingest(int argc, char** argv) {
   ls->add_option("-o,--output", opt.output, "IM-Dial output (written atomically, only when there are no errors)")
       ->required();
   ls->add_option("--images", opt.images_dir, "folder the export's image references resolve under")->required();
-  ls->add_option("--clouds", opt.clouds_dir, "folder the tasks' point cloud references (data.cloud) resolve under (default: --images)");
+  ls->add_option("--clouds", opt.clouds_dir,
+                 "folder the tasks' point cloud references (data.cloud) resolve under; without it (and after it) a cloud "
+                 "is looked for beside its image, then under --images");
   ls->add_option("--mapping", opt.mapping_file,
                  "mapping of control names and labels to IM-Dial roles (default: data/labelstudio/imdial.mapping.json)");
   ls->add_option("--report", opt.report_file, "write every skipped task/region, warning and error here (JSON)");
@@ -30,7 +33,10 @@ int run_ingest(int argc, char** argv) {
   ls->add_flag("--use-predictions", opt.use_predictions, "treat predictions as annotations");
   ls->add_flag("--ignore-unknown", opt.ignore_unknown, "skip (and list) unknown controls and labels instead of failing");
   ls->add_flag("--round", opt.round_pixels, "round box corners to whole pixels (default: exact)");
-  ls->add_flag("--strict", strict, "exit 1 when anything was skipped");
+  ls->add_flag("--strict", strict, "a point cloud that is not found is an error (default: a warning, the record is kept "
+                                   "without it), and exit 1 when anything was skipped");
+  add_option_with_default(*ls, "--max-errors", opt.max_errors, "stop after this many errors (default {})")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 30));
   add_option_with_default(*ls, "--threads", opt.threads, "worker threads (default {}: the hardware's, at most 8); the output is the same")
       ->check(CLI::Range(0u, 64u));
   ls->add_option("--split", split, with_default("split of tasks whose data has no imdial_split (default {})", to_string(opt.split)));
@@ -41,9 +47,27 @@ int run_ingest(int argc, char** argv) {
   if (int rc = parse_if_given(*ls, "--split", split, parse_split, opt.split); rc >= 0) return rc;
 
   opt.keep_records = false;  // stream to the output: memory stays flat however large the export
+  opt.require_clouds = strict;
   converters::IngestReport report = converters::ingest_labelstudio(opt);
+  // Nothing was read: the cause alone, no summary.
+  if (report.fatal || (report.tasks == 0 && !report.errors.empty())) return report_errors_summarised(report.errors);
+  // Each kind of warning once, with its count and its first case.
+  for (const auto& [kind, n] : report.warnings) {
+    std::string first;
+    for (const std::string& d : report.warning_details)
+      if (d.size() > kind.size() && d.ends_with(": " + kind)) {
+        first = d.substr(0, d.size() - kind.size() - 2);
+        break;
+      }
+    std::cerr << "imdial: warning: " << kind << " (" << plural(n, "time") << (first.empty() ? "" : "; first: " + first)
+              << ")\n";
+  }
+  if (!report.errors.empty()) {
+    report_errors_summarised(report.errors);
+    std::cerr << "imdial: " << report.summary() << '\n';  // last: it says where the reading stopped
+    return exit_code(ExitCode::kInput);
+  }
   std::cerr << "imdial: " << report.summary() << '\n';
-  if (!report.errors.empty()) return report_errors(report.errors);
   if (format == OutputFormat::kJson) {
     std::cout << report.to_json() << '\n';
   } else {

@@ -5,7 +5,8 @@
 #include "cli.h"
 #include "commands.h"
 #include "imdial/converters/labelstudio.h"
-#include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
+#include "imdial/formats/text.h"
 
 namespace imdial::tools {
 
@@ -35,7 +36,8 @@ int run_labelstudio(int argc, char** argv) {
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
 
   if (config->parsed()) {
-    auto text = read_file(data_dir() / "labelstudio" / (mapping ? "imdial.mapping.json" : "imdial.xml"));
+    auto text = read_input(data_dir() / "labelstudio" / (mapping ? "imdial.mapping.json" : "imdial.xml"),
+                           "a file of imdial's data folder");
     if (!text) return report_error(text.error());
     std::cout << *text;
     return 0;
@@ -44,9 +46,12 @@ int run_labelstudio(int argc, char** argv) {
     auto report = converters::labelstudio_boxes_lines(
         boxes, [](std::string_view lines) { std::cout.write(lines.data(), static_cast<std::streamsize>(lines.size())); });
     std::cout.flush();
+    // Nothing was read (no such file, not an export): the cause alone, no summary.
+    if (report.tasks == 0 && !report.errors.empty()) return report_errors(report.errors);
     std::string other;
     for (const auto& [type, n] : report.other_regions) other += ", " + std::to_string(n) + " " + type + " (not rectangles)";
-    std::cerr << "imdial: labelstudio boxes: " << report.tasks << " tasks, " << report.rects << " rectangles" << other << '\n';
+    std::cerr << "imdial: labelstudio boxes: " << plural(report.tasks, "task") << ", " << plural(report.rects, "rectangle")
+              << other << '\n';
     if (!report.errors.empty()) return report_errors(report.errors);
     return 0;
   }

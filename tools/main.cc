@@ -19,7 +19,8 @@ void print_usage(std::ostream& out) {
     name.resize(std::max<std::size_t>(name.size() + 2, 14), ' ');
     out << "  " << name << c.summary << '\n';
   }
-  out << "\nexit codes: 0 ok, 1 the command found problems, 2 usage or input error\n";
+  out << "\nexit codes: 0 ok, 1 the command found problems, 2 usage or input error (one line: FILE:LINE: field: message),\n"
+         "  3 a broken invariant only (\"internal error\": a bug in imdial, please report it; or a broken installation)\n";
 }
 
 }  // namespace
@@ -63,13 +64,13 @@ int main(int argc, char** argv) {
   } catch (const imdial::image_codecs::ImageCodecsUnavailable& e) {
     // A broken build or installation, not a user mistake or a bug: say what is missing.
     std::cerr << "imdial: " << e.what() << '\n';
-    return 3;
+    return static_cast<int>(ExitCode::kInvariant);
   } catch (const std::bad_alloc&) {
     std::cerr << "imdial: out of memory\n";
     return static_cast<int>(ExitCode::kInput);
   } catch (const std::exception& e) {
     // A broken invariant inside imdial, not a user mistake: say so plainly.
     std::cerr << "imdial: internal error: " << e.what() << '\n';
-    return 3;
+    return static_cast<int>(ExitCode::kInvariant);
   }
 }

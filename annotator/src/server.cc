@@ -9,6 +9,7 @@
 
 #include "imdial/annotator/annotator.h"
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "store.h"
 
 namespace imdial::annotator {
@@ -141,7 +142,7 @@ struct AnnotatorServer::Impl {
         {"/lsf/main.css", options.lsf_dir / "css" / "main.css", "text/css; charset=utf-8", bundle_hint},
     };
     for (const auto& w : want) {
-      auto bytes = read_file(w.file);
+      auto bytes = read_input(w.file, "a file of the annotator's page");
       if (!bytes) {
         Error e = bytes.error();
         e.message += w.hint;
@@ -149,7 +150,7 @@ struct AnnotatorServer::Impl {
       }
       files[w.url] = {w.type, std::move(*bytes)};
     }
-    auto xml = read_file(options.config_file);
+    auto xml = read_input(options.config_file, "a Label Studio config (XML)", false);
     if (!xml) return xml.error();
     config = std::move(*xml);
     return {};
@@ -212,7 +213,7 @@ struct AnnotatorServer::Impl {
       auto p = confined(store->images_root(), req.matches[1]);
       const std::string type = p ? image_type(*p) : std::string();
       if (!p || type.empty()) return fail(res, 404, "no such image");
-      auto bytes = read_file(*p);
+      auto bytes = read_input(*p, "an image file");
       if (!bytes) return fail(res, 404, "no such image");
       res.set_content(std::move(*bytes), type);
     });

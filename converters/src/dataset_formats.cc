@@ -6,6 +6,7 @@
 #include "imdial/converters/prograsp_json.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/input_file.h"
 
 namespace imdial::converters {
 namespace {
@@ -68,11 +69,9 @@ ConvertReport convert(const ConvertOptions& options) {
   }
   const DatasetFormat& from = *find_dataset_format(options.from);
   const DatasetFormat& to = *find_dataset_format(options.to);
-  std::ifstream in(options.input, std::ios::binary);
-  if (!in) {
-    Error e = make_error("cannot open file");
-    e.file = options.input.string();
-    report.errors.push_back(std::move(e));
+  std::ifstream in;
+  if (auto s = open_input(options.input, "a " + std::string(from.name) + " file", in); !s) {
+    report.errors.push_back(s.error());
     return report;
   }
   FormatContext ctx = options.context;

@@ -10,6 +10,7 @@
 #include "export_output.h"
 #include "imdial/converters/export_tsv.h"
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/hash.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/imdial_reader.h"
@@ -374,7 +375,7 @@ ExportReport export_dataset(const ExportOptions& o) {
     report.errors.push_back(s.error());
     return report;
   }
-  auto prompt_text = read_file(o.prompts);
+  auto prompt_text = read_input(o.prompts, "a prompt file (JSON)", false);
   if (!prompt_text) {
     report.errors.push_back(prompt_text.error());
     return report;

@@ -20,6 +20,7 @@
 
 #include "imdial/converters/export.h"
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/hash.h"
 
 namespace imdial::converters {
@@ -43,7 +44,7 @@ class Base64ImageCache {
       if (!expected_sha256.empty() && !e.sha256.empty() && e.sha256 != expected_sha256) return mismatch(path);
       return e;
     }
-    auto bytes = read_file(path);
+    auto bytes = read_input(path, "an image file");
     if (!bytes) return bytes.error();
     ++report.image_reads;
     if (!seen_.insert(std::hash<std::string>{}(key)).second) ++report.image_rereads;
@@ -92,6 +93,12 @@ class OutputSet {
 
   Status open() {
     std::error_code ec;
+    // The folders this creates, deepest first: a failed export removes them again, so it leaves
+    // no empty output folder behind.
+    for (auto p = dir_; !p.empty() && !std::filesystem::exists(p, ec); p = p.parent_path()) {
+      created_.push_back(p);
+      if (p == p.parent_path()) break;
+    }
     std::filesystem::create_directories(dir_, ec);
     if (ec) return dir_error("cannot create the output folder: " + ec.message());
     std::random_device rd;
@@ -154,16 +161,18 @@ class OutputSet {
         return e;
       }
     }
+    created_.clear();  // the output is in place: its folders stay
     discard();
     return {};
   }
 
   void discard() {
     sinks_.clear();  // AtomicFile removes uncommitted temporaries
-    if (staging_.empty()) return;
     std::error_code ec;
-    std::filesystem::remove_all(staging_, ec);
+    if (!staging_.empty()) std::filesystem::remove_all(staging_, ec);
     staging_.clear();
+    for (const auto& p : created_) std::filesystem::remove(p, ec);  // removes only empty folders
+    created_.clear();
   }
 
  private:
@@ -189,6 +198,7 @@ class OutputSet {
   std::size_t shard_size_;
   ExportReport& report_;
   std::filesystem::path staging_;
+  std::vector<std::filesystem::path> created_;
   std::map<std::pair<std::string, int>, Sink> sinks_;
 };
 

@@ -1,6 +1,7 @@
 #include "imdial/converters/export_prompts.h"
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/json_read.h"
 
 namespace imdial::converters {
@@ -139,7 +140,7 @@ Result<PromptSet> parse_prompt_set(std::string_view json, std::string_view file_
 }
 
 Result<PromptSet> load_prompt_set(const std::filesystem::path& path) {
-  auto text = read_file(path);
+  auto text = read_input(path, "a prompt file (JSON)", false);
   if (!text) return text.error();
   return parse_prompt_set(*text, path.string());
 }

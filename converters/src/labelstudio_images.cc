@@ -240,16 +240,18 @@ Result<const TaskFiles::ResolvedImage*> TaskFiles::image(const std::string& refe
     if (std::filesystem::is_regular_file(c, ec)) {
       auto image = images_.get(c);  // each image opened once
       if (!image) return image.error();
-      return &refs_.emplace(reference, ResolvedImage{record_file(c), *image}).first->second;
+      return &refs_.emplace(reference, ResolvedImage{record_file(c), *image, c}).first->second;
     }
   }
   return make_error("image '" + reference + "' not found under --images (tried " + tried_paths(cands) + ")",
                     where + ": data." + map_.image_key);
 }
 
-Result<std::optional<CloudRef>> TaskFiles::cloud(simdjson::dom::element data, const std::string& where) const {
+Result<TaskFiles::CloudLookup> TaskFiles::cloud(simdjson::dom::element data, const std::string& image_reference,
+                                                const ResolvedImage* image, const std::string& where) const {
   simdjson::dom::element value;
-  if (data.at_key(map_.cloud_key).get(value) != simdjson::SUCCESS || value.is_null()) return std::optional<CloudRef>{};
+  CloudLookup out;
+  if (data.at_key(map_.cloud_key).get(value) != simdjson::SUCCESS || value.is_null()) return out;
   const std::string field = where + ": data." + map_.cloud_key;
   std::string_view reference;
   if (value.get(reference) != simdjson::SUCCESS || reference.empty())
@@ -259,22 +261,39 @@ Result<std::optional<CloudRef>> TaskFiles::cloud(simdjson::dom::element data, co
   c.format = map_.cloud_format;
   c.intrinsics = map_.cloud_intrinsics;
   c.depth_scale = map_.cloud_depth_scale;
-  const std::filesystem::path& dir = opt_.clouds_dir.empty() ? opt_.images_dir : opt_.clouds_dir;
   if (opt_.images_dir.empty() && opt_.clouds_dir.empty()) {
     c.file = image_local_name(reference);
-    return std::optional<CloudRef>{std::move(c)};
+    out.cloud = std::move(c);
+    return out;
   }
-  auto cands = image_candidates(reference, dir);
+  std::vector<std::filesystem::path> cands;
+  auto add = [&](const std::filesystem::path& p) {
+    if (std::find(cands.begin(), cands.end(), p) == cands.end()) cands.push_back(p);
+  };
+  if (!opt_.clouds_dir.empty())
+    for (auto& p : image_candidates(reference, opt_.clouds_dir)) add(p);
+  if (image) {
+    // "a/images/x.png" and "a/scenes/x.pcd" in the export: the cloud is "../scenes/x.pcd" from
+    // the image, wherever --images put it (the bundled sample's layout).
+    const std::filesystem::path from = std::filesystem::path(image_local_name(image_reference)).parent_path();
+    const std::filesystem::path to(image_local_name(reference));
+    if (!to.is_absolute() && !from.is_absolute()) add((image->path.parent_path() / to.lexically_relative(from)).lexically_normal());
+    add(image->path.parent_path() / to.filename());
+  }
+  if (!opt_.images_dir.empty())
+    for (auto& p : image_candidates(reference, opt_.images_dir)) add(p);
   for (const auto& p : cands) {
     std::error_code ec;
     if (std::filesystem::is_regular_file(p, ec)) {
       c.file = record_file(p);
-      return std::optional<CloudRef>{std::move(c)};
+      out.cloud = std::move(c);
+      return out;
     }
   }
-  return make_error("point cloud '" + std::string(reference) + "' not found under " +
-                        (opt_.clouds_dir.empty() ? "--images" : "--clouds") + " (tried " + tried_paths(cands) + ")",
-                    field);
+  out.missing = "point cloud '" + std::string(reference) + "' not found under " +
+                (opt_.clouds_dir.empty() ? "--images" : "--clouds, --images") +
+                " or beside the image (tried " + tried_paths(cands) + ")";
+  return out;
 }
 
 std::string TaskFiles::record_file(const std::filesystem::path& resolved) const {

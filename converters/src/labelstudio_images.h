@@ -69,6 +69,12 @@ class TaskFiles {
   struct ResolvedImage {
     std::string file;  // as the record names it
     std::shared_ptr<const ImageFactsCache::Image> image;
+    std::filesystem::path path;  // where it was found
+  };
+  // The outcome of resolving data[cloud_key].
+  struct CloudLookup {
+    std::optional<CloudRef> cloud;  // absent: no reference, or not found
+    std::string missing;            // when not found: "point cloud 'X' not found ... (tried ...)"
   };
 
   TaskFiles(const IngestOptions& options, const LabelStudioMapping& mapping, ImageFactsCache& images);
@@ -76,9 +82,13 @@ class TaskFiles {
   // The resolved image, kept until the worker ends. `where` + ": data." + the key names the
   // field, in messages only.
   Result<const ResolvedImage*> image(const std::string& reference, const std::string& where);
-  // data[cloud_key]: absent = no cloud; otherwise a reference resolved like the image's (under
-  // --clouds, else --images). The file must exist; it is read only by the grasp commands.
-  Result<std::optional<CloudRef>> cloud(simdjson::dom::element data, const std::string& where) const;
+  // data[cloud_key]: absent = no cloud; otherwise a reference looked for under --clouds, then
+  // beside the image (where the image's and the cloud's references place them relative to each
+  // other, then the image's folder), then under --images. A cloud is optional in IM-Dial: one that
+  // is not found is `missing` (the caller warns, or fails under --strict); a reference that is
+  // not a string is an error. `image` is the task's resolved image (nullptr without --images).
+  Result<CloudLookup> cloud(simdjson::dom::element data, const std::string& image_reference, const ResolvedImage* image,
+                            const std::string& where) const;
 
  private:
   std::string record_file(const std::filesystem::path& resolved) const;

@@ -12,8 +12,10 @@
 #include <unordered_set>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/ordered_pool.h"
+#include "imdial/formats/text.h"
 #include "labelstudio_ingest_task.h"
 
 namespace imdial::converters {
@@ -61,17 +63,28 @@ class IngestPipeline {
     OrderedPool<ls::TaskChunk, BatchResult> pool(
         static_cast<unsigned>(workers_.size()), [&](ls::TaskChunk& chunk, unsigned w) { return work(chunk, w); },
         [&](BatchResult&& b) { return merge(std::move(b)); });
+    std::size_t seen = 0;  // tasks the splitter found
     Status st = source([&](ls::TaskChunk& chunk) {
+      seen += chunk.tasks.size();
+      // After the max_errors cut the rest is only split, to say how many tasks were not read.
+      if (pool.stopped()) return cut_ && !failure_;
       pool.submit(std::move(chunk));
       chunk = pool.recycle();  // its buffer is refilled
-      return !pool.stopped();
+      return !pool.stopped() || (cut_ && !failure_);
     });
     pool.finish();
     if (failure_) std::rethrow_exception(failure_);
     flush(true);
     // A structural error after the point where the commits stopped is not reached by a
     // sequential run either (the reading may have got there first on other threads).
-    if (!st && !stopped_) rep_.errors.push_back(st.error());
+    if (!st && !stopped_) {
+      rep_.errors.push_back(st.error());
+      rep_.fatal = rep_.tasks == 0;
+    }
+    if (cut_) {
+      rep_.stopped_at_max_errors = true;
+      if (st) rep_.tasks_not_read = seen - rep_.tasks;
+    }
     if (rep_.json_min)
       rep_.warnings["JSON_MIN export: region ids, relations and per-region links are not in this format"] = 1;
     return std::move(rep_);
@@ -180,6 +193,7 @@ class IngestPipeline {
       if (rep_.warning_details.size() < 100) rep_.warning_details.push_back(std::move(d));
     if (rep_.errors.size() >= opt_.max_errors) {
       rep_.errors.resize(opt_.max_errors);
+      cut_ = true;
       return false;
     }
     return !b.stop;
@@ -226,6 +240,7 @@ class IngestPipeline {
   std::vector<std::string> spare_lines_;
   std::deque<BatchResult> pending_;
   bool stopped_ = false;
+  bool cut_ = false;  // stopped at max_errors
   std::exception_ptr failure_;  // from a decode (e.g. no codecs): rethrown after the pool is done
 };
 
@@ -238,20 +253,16 @@ Result<LabelStudioMapping> load_mapping(const IngestOptions& opt) {
 IngestReport run(const IngestOptions& options, std::string_view file,
                  const std::function<Status(const ls::TaskChunkFn&)>& source, AtomicFile* sink = nullptr) {
   IngestReport rep;
-  if (auto s = options.check(); !s) {
-    rep.errors.push_back(s.error());
+  auto fail = [&](Error e) {
+    rep.errors.push_back(std::move(e));
+    rep.fatal = true;
     return rep;
-  }
+  };
+  if (auto s = options.check(); !s) return fail(s.error());
   auto mapping = load_mapping(options);
-  if (!mapping) {
-    rep.errors.push_back(mapping.error());
-    return rep;
-  }
+  if (!mapping) return fail(mapping.error());
   if (sink) {
-    if (auto s = sink->open(options.output); !s) {
-      rep.errors.push_back(s.error());
-      return rep;
-    }
+    if (auto s = sink->open(options.output); !s) return fail(s.error());
   }
   IngestPipeline pipeline(options, *mapping, file, sink);
   return pipeline.run(source);
@@ -269,18 +280,42 @@ IngestReport ingest_labelstudio_text(std::string_view text, std::string_view fil
 IngestReport ingest_labelstudio(const IngestOptions& options) {
   std::uint64_t bytes = 0;
   const std::string file = options.input.string();
+  // The report is opened first: a report that cannot be written fails the command before the
+  // dataset is written, so a failed ingest leaves both outputs as they were.
+  AtomicFile report;
+  if (!options.report_file.empty()) {
+    if (auto s = check_not_folder(options.report_file, "a file (the --report JSON)"); !s) {
+      IngestReport rep;
+      rep.errors.push_back(s.error());
+      rep.fatal = true;
+      return rep;
+    }
+    if (auto s = report.open(options.report_file); !s) {
+      IngestReport rep;
+      rep.errors.push_back(s.error());
+      rep.errors.back().field = "--report";
+      rep.fatal = true;
+      return rep;
+    }
+  }
   AtomicFile out;
   IngestReport rep = run(
       options, file, [&](const auto& each) { return ls::for_each_task_chunk_in_file(options.input, each, &bytes); },
       options.output.empty() ? nullptr : &out);
   rep.bytes = bytes;
+  if (rep.fatal) return rep;  // neither output is touched
+  if (!options.report_file.empty()) report.stream() << rep.to_json() << '\n';
   if (rep.errors.empty() && !options.output.empty()) {
-    if (auto s = out.commit(); !s) rep.errors.push_back(s.error());
+    if (auto s = out.commit(); !s) {
+      rep.errors.push_back(s.error());
+      return rep;
+    }
   } else {
     out.abort();  // nothing is written when there are errors
   }
+  // The report is written also when the ingest found errors: it lists them.
   if (!options.report_file.empty()) {
-    if (auto s = write_file_atomically(options.report_file, rep.to_json() + "\n"); !s) rep.errors.push_back(s.error());
+    if (auto s = report.commit(); !s) rep.errors.push_back(s.error());
   }
   return rep;
 }
@@ -310,7 +345,7 @@ LoadedDataset read_labelstudio_format(std::istream& in, std::string_view file_na
 }
 
 std::string IngestReport::summary() const {
-  std::string s = "labelstudio: " + std::to_string(tasks) + " tasks, " + std::to_string(records) + " records, " +
+  std::string s = "labelstudio: " + plural(tasks, "task") + ", " + plural(records, "record") + ", " +
                   std::to_string(skipped.size()) + " skipped";
   std::map<std::string, std::size_t> reasons;
   for (const auto& k : skipped) {
@@ -329,10 +364,15 @@ std::string IngestReport::summary() const {
   }
   std::size_t w = 0;
   for (const auto& [k, n] : warnings) w += n;
-  s += ", " + std::to_string(w) + " warnings";
+  s += ", " + plural(w, "warning");
   if (ignored_predictions) s += ", " + std::to_string(ignored_predictions) + " predictions ignored";
   if (ignored_drafts) s += ", " + std::to_string(ignored_drafts) + " drafts ignored";
-  if (!errors.empty()) s += ", " + std::to_string(errors.size()) + " errors";
+  if (stopped_at_max_errors) {
+    s += "; stopped after " + plural(errors.size(), "error");
+    if (tasks_not_read) s += "; " + plural(tasks_not_read, "task") + " not read";
+  } else if (!errors.empty()) {
+    s += ", " + plural(errors.size(), "error");
+  }
   return s;
 }
 

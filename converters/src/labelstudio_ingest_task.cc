@@ -194,9 +194,11 @@ AssembledDialogue TaskIngester::assemble(const ExportTask& task, const ExportAnn
   const std::string reference(ref);
   ImageFacts facts;
   std::string local_name;
+  const TaskFiles::ResolvedImage* resolved = nullptr;
   if (!opt_.images_dir.empty()) {
     auto img = files_.image(reference, where);
     if (!img) return failed(img.error());
+    resolved = *img;
     image = (*img)->image;
     facts.file = (*img)->file;
     facts.sha256 = image->sha256;
@@ -206,10 +208,15 @@ AssembledDialogue TaskIngester::assemble(const ExportTask& task, const ExportAnn
     facts.file = local_name;
   }
   DialogueContext context;
+  std::string cloud_missing;
   if (!map_.cloud_key.empty()) {
-    auto cloud = files_.cloud(task.data, where);
+    auto cloud = files_.cloud(task.data, reference, resolved, where);
     if (!cloud) return failed(cloud.error());
-    context.cloud = std::move(*cloud);
+    if (!cloud->missing.empty()) {
+      if (opt_.require_clouds) return failed(make_error(cloud->missing + "; give its folder with --clouds", where + ": data." + map_.cloud_key));
+      cloud_missing = std::move(cloud->missing);
+    }
+    context.cloud = std::move(cloud->cloud);
   }
   context.task_id = *task.id;
   std::int64_t number = 0;
@@ -227,6 +234,8 @@ AssembledDialogue TaskIngester::assemble(const ExportTask& task, const ExportAnn
     facts.decoded = *size;
     d = assemble_dialogue(items_, map_, facts, context, opt_);
   }
+  if (!cloud_missing.empty() && d.record)
+    d.warnings.push_back({std::string(kCloudNotFound), where + ": " + cloud_missing});
   return d;
 }
 

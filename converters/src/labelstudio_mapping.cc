@@ -5,6 +5,7 @@
 #include <charconv>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json_read.h"
 
@@ -236,7 +237,7 @@ Result<LabelStudioMapping> parse_labelstudio_mapping(std::string_view json, std:
 }
 
 Result<LabelStudioMapping> read_labelstudio_mapping(const std::filesystem::path& path) {
-  auto text = read_file(path);
+  auto text = read_input(path, "a Label Studio mapping (JSON)", false);
   if (!text) return text.error();
   return parse_labelstudio_mapping(*text, path.string());
 }

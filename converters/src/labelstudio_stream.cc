@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "imdial/formats/input_file.h"
 #include "labelstudio_stream.h"
 
 #if defined(__SSE2__)
@@ -262,12 +263,8 @@ Status for_each_task_chunk_in_text(std::string_view text, std::string_view file_
 Status for_each_task_chunk_in_file(const std::filesystem::path& path, const TaskChunkFn& fn, std::uint64_t* bytes,
                                    std::size_t chunk_bytes) {
   constexpr std::size_t kPad = simdjson::SIMDJSON_PADDING;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    Error e = make_error("cannot open file");
-    e.file = path.string();
-    return e;
-  }
+  std::ifstream in;
+  if (auto s = open_input(path, "a Label Studio export (JSON)", in); !s) return s;
   const std::string name = path.string();
   TaskChunk chunk;
   std::string carry;          // an element in progress, moved to the next chunk's buffer

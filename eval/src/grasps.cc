@@ -6,6 +6,7 @@
 #include <simdjson.h>
 
 #include "evaluator.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/json_read.h"
 #include "imdial/formats/limits.h"
 #include "imdial/formats/lines.h"
@@ -14,8 +15,9 @@ namespace imdial::eval::internal {
 namespace {
 
 // The failure reasons replay writes (grasp/README.md, "Failure reasons"); "none" is success.
-constexpr std::array<std::string_view, 8> kFailures = {"none",   "empty_box",  "no_valid_points", "no_table",
-                                                       "nothing_above_table", "no_cluster", "too_wide", "no_box"};
+constexpr std::array<std::string_view, 9> kFailures = {"none",       "empty_box",  "no_valid_points",
+                                                       "no_table",   "nothing_above_table", "no_cluster",
+                                                       "too_wide",   "no_box",     "cloud_missing"};
 
 }  // namespace
 
@@ -30,8 +32,11 @@ void Evaluator::add_grasps_file(std::size_t file, const std::filesystem::path& p
     e.line = line;
     errors_.push_back(std::move(e));
   };
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(0, "--grasps", "cannot open the grasps file");
+  std::ifstream in;
+  if (auto s = open_input(path, "a grasps file (JSON Lines)", in); !s) {
+    errors_.push_back(s.error());
+    return;
+  }
   std::vector<std::int64_t> seen_at(targets_.size(), 0);
   simdjson::dom::parser parser;
   LineReader lines(in, limits::kMaxRecordBytes);

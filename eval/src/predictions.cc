@@ -4,6 +4,7 @@
 #include <fstream>
 #include <istream>
 
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
 #include "imdial/formats/limits.h"
@@ -171,12 +172,10 @@ LoadedPredictions read_predictions(std::istream& in, std::string_view name, std:
 }
 
 LoadedPredictions read_predictions_file(const std::filesystem::path& path, std::string_view default_method) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::ifstream in;
+  if (auto s = open_input(path, "a predictions file (JSON Lines)", in); !s) {
     LoadedPredictions out;
-    Error e = make_error("cannot open predictions file");
-    e.file = path.string();
-    out.errors.push_back(std::move(e));
+    out.errors.push_back(s.error());
     return out;
   }
   std::string method = default_method.empty() ? method_from_path(path) : std::string(default_method);

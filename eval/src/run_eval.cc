@@ -2,10 +2,14 @@
 // into the evaluator; then the --viz folder.
 #include "imdial/eval/evaluate.h"
 
+#include <optional>
+#include <utility>
+
 #include "evaluator.h"
 #include "imdial/eval/viz.h"
 #include "imdial/formats/imdial_reader.h"
 #include "imdial/formats/line_blocks.h"
+#include "imdial/formats/lines.h"
 
 namespace imdial::eval {
 namespace {
@@ -35,18 +39,31 @@ void add_predictions_file(Evaluator& ev, const std::filesystem::path& path, cons
   struct Parsed {
     std::vector<Prepared> prepared;
     std::vector<Error> malformed;
+    std::optional<Error> document;  // the file is a JSON document, not JSON Lines
   };
+  bool any_line = false;
   const Status read = for_each_line_block_in_file(
-      path, "predictions file",
+      path, "a predictions file (JSON Lines)",
       [&](const LineBlock& block) {
         Parsed out;
         out.prepared.reserve(block.lines.size());
         std::size_t hint = 0;
+        bool first_of_file = !block.lines.empty() && block.lines.front().number == 1;
         for (const LineBlock::Line& l : block.lines) {
           // No file name per prediction (it would be a copy per line): errors get it here.
           auto p = parse_prediction_line(block.view(l), l.overlong, {}, l.number);
           if (!p) continue;  // blank
+          const bool first = std::exchange(first_of_file, false);
           if (!*p) {
+            if (first && !l.overlong) {
+              if (auto doc = json_document_not_lines(block.view(l), block.text)) {
+                Error e = make_error(std::move(*doc));
+                e.file = name;
+                e.line = l.number;
+                out.document = std::move(e);
+                return out;
+              }
+            }
             Error e = std::move(p->error());
             e.file = name;
             out.malformed.push_back(std::move(e));
@@ -60,10 +77,23 @@ void add_predictions_file(Evaluator& ev, const std::filesystem::path& path, cons
         return out;
       },
       [&](Parsed&& block) {
+        if (block.document) {
+          ev.add_malformed(std::move(*block.document));
+          any_line = true;
+          return false;
+        }
+        any_line = any_line || !block.malformed.empty() || !block.prepared.empty();
         for (Error& e : block.malformed) ev.add_malformed(std::move(e));
         for (Prepared& p : block.prepared) ev.place(std::move(p), name);
+        return true;
       });
-  if (!read) ev.add_malformed(read.error());
+  if (!read) {
+    ev.add_malformed(read.error());
+  } else if (!any_line) {
+    Error e = make_error("no predictions");
+    e.file = name;
+    ev.add_malformed(std::move(e));
+  }
 }
 
 }  // namespace

@@ -36,6 +36,9 @@ Status AtomicFile::open(const std::filesystem::path& target, bool binary) {
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec))
     return file_error(target, "cannot write: folder " + dir.string() + " does not exist");
+  // Found here, not at the rename: a command fails before it has done any work or written any
+  // other output.
+  if (std::filesystem::is_directory(target, ec)) return file_error(target, "is a folder, not a file name for the output");
   temp_ = dir / ("." + target.filename().string() + ".tmp." + unique_suffix());
   out_.open(temp_, binary ? std::ios::binary | std::ios::trunc : std::ios::trunc);
   if (!out_) return file_error(target, std::string("cannot write: ") + std::strerror(errno));
@@ -97,15 +100,6 @@ Status write_file_atomically(const std::filesystem::path& target, std::string_vi
   if (auto s = f.open(target); !s) return s;
   f.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   return f.commit();
-}
-
-Result<std::string> read_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return file_error(path, std::string("cannot open file: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return file_error(path, "read error");
-  return std::move(ss).str();
 }
 
 }  // namespace imdial

@@ -6,6 +6,8 @@
 #include <memory>
 #include <vector>
 
+#include "imdial/formats/input_file.h"
+
 namespace imdial {
 namespace {
 
@@ -31,12 +33,8 @@ std::string sha256_hex(std::string_view bytes) {
 }
 
 Result<std::string> sha256_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    Error e = make_error("cannot open file");
-    e.file = path.string();
-    return e;
-  }
+  std::ifstream in;
+  if (auto s = open_input(path, "a file", in); !s) return s.error();
   MdCtx ctx(EVP_MD_CTX_new(), &EVP_MD_CTX_free);
   EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr);
   std::vector<char> buf(1 << 16);

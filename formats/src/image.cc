@@ -1,4 +1,5 @@
 #include "imdial/formats/image.h"
+#include "imdial/formats/input_file.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -9,7 +10,7 @@
 namespace imdial {
 
 Result<ImageFile> read_image_file(const std::filesystem::path& path) {
-  auto bytes = read_file(path);
+  auto bytes = read_input(path, "an image file");
   if (!bytes) return bytes.error();
   ImageFile f;
   f.sha256 = sha256_hex(*bytes);

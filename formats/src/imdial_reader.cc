@@ -1,20 +1,11 @@
 #include "imdial/formats/imdial_reader.h"
 
+#include "imdial/formats/input_file.h"
+
 namespace imdial {
 
 Status ImdialReader::open(const std::filesystem::path& file, std::ifstream& in) {
-  auto fail = [&](std::string message) {
-    Error e = make_error(std::move(message));
-    e.file = file.string();
-    return e;
-  };
-  std::error_code ec;
-  // Checked first: a folder opens as a stream on Linux and fails only when read.
-  if (std::filesystem::is_directory(file, ec)) return fail("is a folder, not an IM-Dial file");
-  in.open(file, std::ios::binary);
-  if (in) return {};
-  if (!std::filesystem::exists(file, ec) && !ec) return fail("no such file");
-  return fail("cannot open file");
+  return open_input(file, "an IM-Dial file", in);
 }
 
 Error ImdialReader::located(Error e, std::string_view name, std::int64_t line) const {

@@ -86,4 +86,20 @@ bool is_blank_line(std::string_view line) {
   return line.find_first_not_of(" \t") == std::string_view::npos;
 }
 
+std::optional<std::string> json_document_not_lines(std::string_view first_line, std::string_view head) {
+  const auto b = first_line.find_first_not_of(" \t\r\xEF\xBB\xBF");  // a UTF-8 BOM too
+  if (b == std::string_view::npos) return std::nullopt;
+  const std::string_view t = first_line.substr(b, first_line.find_last_not_of(" \t\r") + 1 - b);
+  // "[1,2]" parses, and is reported as what it is ("expected an object, got an array").
+  const bool opens_array = t[0] == '[' && t.back() != ']';
+  if (!opens_array && t != "{") return std::nullopt;
+  head = head.substr(0, std::size_t{1} << 16);
+  const auto has = [&](std::string_view key) { return head.find(key) != std::string_view::npos; };
+  if (has("\"annotations\"") || has("\"predictions\"") || has("\"data\""))
+    return std::string("a Label Studio export (one JSON document), not JSON Lines: read it with `imdial ingest labelstudio`");
+  if (has("\"bbox_cands\"") || has("\"instruction\""))
+    return std::string("a PROGrasp JSON list (one JSON document), not JSON Lines: read it with `imdial convert --from prograsp`");
+  return std::string("one JSON document, not JSON Lines (one JSON object per line)");
+}
+
 }  // namespace imdial

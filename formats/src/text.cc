@@ -34,4 +34,12 @@ std::optional<FourNumbers> split_four_numbers(std::string_view text) {
   return out;
 }
 
+std::string plural(std::size_t n, std::string_view one, std::string_view many) {
+  std::string out = std::to_string(n) + ' ';
+  if (n == 1) out += one;
+  else if (!many.empty()) out += many;
+  else (out += one) += 's';
+  return out;
+}
+
 }  // namespace imdial

@@ -11,6 +11,7 @@
 #include <lzf.h>  // liblzf (Debian liblzf-dev): the LZF that PCL vendors, without pcl_io
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/grasp/cloud.h"
 
 namespace imdial::grasp {
@@ -478,7 +479,7 @@ Result<OrganizedCloud> parse_pcd(std::string_view bytes, std::string_view name, 
 }
 
 Result<OrganizedCloud> read_pcd(const std::filesystem::path& path, const PcdReadLimits& limits) {
-  auto bytes = read_file(path);
+  auto bytes = read_input(path, "a PCD file");
   if (!bytes) return bytes.error();
   return parse_pcd(*bytes, path.string(), limits);
 }

@@ -10,8 +10,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/drawing.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/imdial_reader.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
 #include "imdial/grasp/fill.h"
@@ -205,7 +207,7 @@ struct Episode {
 };
 
 Result<std::vector<Episode>> read_episodes(const std::filesystem::path& path, std::vector<Error>& errors) {
-  auto text = read_file(path);
+  auto text = read_input(path, "an episode file (JSON Lines)");
   if (!text) return text.error();
   std::vector<Episode> out;
   std::string_view all = *text;
@@ -237,7 +239,23 @@ Result<std::vector<Episode>> read_episodes(const std::filesystem::path& path, st
     }
     out.push_back(std::move(e));
   }
+  if (out.empty() && errors.empty()) {
+    Error e = make_error("no records");
+    e.file = path.string();
+    return e;
+  }
   return out;
+}
+
+// The line of an episode whose record's cloud could not be read: written like every other
+// episode, so GRASPS.jsonl has one line per episode (eval --grasps counts it as a failure).
+std::string cloud_missing_line(const std::string& id, const Box& box, OgRule rule, const std::string& detail) {
+  JsonWriter w;
+  w.begin_object().key("id").value(id).key("box").begin_array();
+  for (double v : box.corners()) w.value(v);
+  w.end_array().key("og").value(to_string(rule)).key("failure").value("cloud_missing").key("detail").value(detail);
+  w.end_object();
+  return w.take();
 }
 
 }  // namespace
@@ -275,10 +293,15 @@ Result<ReplaySummary> run_replay(const ReplayOptions& opt) {
     if (!cloud) return cloud.error();
     if (auto s = replay_one(*cloud, nullptr, opt.cloud.stem().string(), *opt.box); !s) return s.error();
   } else {
-    auto data = read_imdial_file(opt.dataset);
-    for (auto& e : data.errors) sum.errors.push_back(e);
+    // A dataset that cannot be read at all (no such file, a folder, no records) fails the command;
+    // its bad lines are findings, and the episodes of the good records are still replayed.
+    ImdialReader reader;
+    std::vector<Record> records;
+    if (auto s = reader.read(opt.dataset, [&](Record&& r, std::int64_t) { records.push_back(std::move(r)); }); !s)
+      return s.error();
+    for (const auto& e : reader.errors()) sum.errors.push_back(e);
     std::unordered_map<std::string, const Record*> by_id;
-    for (const auto& rec : data.records) by_id.emplace(rec.id, &rec);
+    for (const auto& rec : records) by_id.emplace(rec.id, &rec);
     auto eps = read_episodes(opt.episodes, sum.errors);
     if (!eps) return eps.error();
     // Group by cloud file so each frame is loaded and its table fitted once.
@@ -293,8 +316,16 @@ Result<ReplaySummary> run_replay(const ReplayOptions& opt) {
         continue;
       }
       const Record& rec = *it->second;
-      if (!rec.cloud) {
-        ep_error("id", "record '" + e.id + "' has no cloud");
+      auto cloud_missing = [&](const std::string& detail) {
+        ep_error("id", "record '" + e.id + "': " + detail);
+        if (e.box) {
+          sum.lines.push_back(cloud_missing_line(e.id, *e.box, opt.rule, detail));
+          ++sum.episodes;
+          ++sum.failed;
+        }
+      };
+      if (!rec.cloud && e.box) {
+        cloud_missing("the record has no cloud");
         continue;
       }
       if (!e.box) {  // the dialogue chose nothing: nothing to grasp, but say so
@@ -315,7 +346,7 @@ Result<ReplaySummary> run_replay(const ReplayOptions& opt) {
                                 rec.cloud->format == CloudFormat::kDepth16Png && std::filesystem::is_regular_file(color, ec) ? color
                                                                                                                             : std::filesystem::path{});
         if (!cloud) {
-          sum.errors.push_back(cloud.error());
+          cloud_missing("cloud: " + cloud.error().str());
           continue;
         }
         auto table = fit_table(*cloud, opt.og.table);

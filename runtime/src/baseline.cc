@@ -7,6 +7,7 @@
 
 #include "imdial/eval/score.h"
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
@@ -377,7 +378,7 @@ Result<BaselineModel> parse_baseline_model(std::string_view json, std::string_vi
 }
 
 Result<BaselineModel> load_baseline_model(const std::filesystem::path& file) {
-  auto text = read_file(file);
+  auto text = read_input(file, "a baseline model (JSON)", false);
   if (!text) return text.error();
   return parse_baseline_model(*text, file.string());
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
 #include "imdial/runtime/modules.h"
@@ -74,7 +75,7 @@ class ReplayBackend : public ModuleBackend {
 }  // namespace
 
 Result<std::unique_ptr<ModuleBackend>> open_recorded_backend(const std::filesystem::path& file) {
-  auto text = read_file(file);
+  auto text = read_input(file, "a recording (JSON Lines)");
   if (!text) return text.error();
   std::map<std::string, std::vector<Trip>> trips;
   std::istringstream in(*text);
@@ -135,13 +136,15 @@ Result<std::vector<ModuleResult>> RecordingBackend::call(const Scene& scene, con
   return results;
 }
 
-Status RecordingBackend::save(const std::filesystem::path& file) const {
+std::string RecordingBackend::text() const {
   std::string bytes;
   for (const auto& l : lines_) {
     bytes += l;
     bytes += '\n';
   }
-  return write_file_atomically(file, bytes);
+  return bytes;
 }
+
+Status RecordingBackend::save(const std::filesystem::path& file) const { return write_file_atomically(file, text()); }
 
 }  // namespace imdial::runtime

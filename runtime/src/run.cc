@@ -30,6 +30,16 @@ Result<RunSummary> run(const RunOptions& o) {
       return e;
     }
   }
+  // Every output is opened before the run: a path that cannot be written fails the command before
+  // any work, and a failed run leaves every output as it was.
+  AtomicFile out_file, record_file;
+  if (auto s = out_file.open(o.output); !s) return s.error();
+  if (!o.record.empty())
+    if (auto s = record_file.open(o.record); !s) return s.error();
+  if (!o.draw.empty()) {
+    AtomicFile probe;
+    if (auto s = probe.open(o.draw); !s) return s.error();
+  }
   auto opened = open_backend(o.modules, {.timeout_seconds = o.timeout_seconds});
   if (!opened) return opened.error();
   std::unique_ptr<ModuleBackend> backend = std::move(*opened);
@@ -68,9 +78,11 @@ Result<RunSummary> run(const RunOptions& o) {
     last = std::move(*trace);
   }
   if (auto s = backend->close(); !s) return s.error();
-  if (auto s = write_file_atomically(o.output, out); !s) return s.error();
+  out_file.stream() << out;
+  if (recorder) record_file.stream() << recorder->text();
+  if (auto s = out_file.commit(); !s) return s.error();
   if (recorder)
-    if (auto s = recorder->save(o.record); !s) return s.error();
+    if (auto s = record_file.commit(); !s) return s.error();
   if (!o.draw.empty() && last) {
     const Record& r = *records.front();
     if (auto s = draw_trace(*last, r, resolve_relative(o.dataset, r.image.file), o.draw); !s) return s.error();

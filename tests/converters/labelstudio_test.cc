@@ -14,6 +14,7 @@
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/hash.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/input_file.h"
 #include "support/test_support.h"
 
 namespace imdial::converters {
@@ -72,7 +73,7 @@ TEST(LabelStudioMapping, ShippedFileEqualsTheBuiltInDefault) {
 }
 
 TEST(LabelStudioMapping, ConfigNamesEveryControlAndLabelOfTheMapping) {
-  auto xml = read_file(kSource / "data/labelstudio/imdial.xml");
+  auto xml = read_input(kSource / "data/labelstudio/imdial.xml", "a file");
   ASSERT_TRUE(xml.ok());
   const LabelStudioMapping& d = default_labelstudio_mapping();
   auto has = [&](const std::string& s) { return xml->find(s) != std::string::npos; };
@@ -214,7 +215,7 @@ TEST(LabelStudioIngest, RealisticExportIngestsEveryCase) {
   LoadedDataset back = read_imdial_file(o.output);
   ASSERT_TRUE(back.ok()) << back.errors[0].str();
   EXPECT_EQ(back.records, r.dataset);
-  auto report = read_file(o.report_file);
+  auto report = read_input(o.report_file, "a file");
   ASSERT_TRUE(report.ok());
   EXPECT_NE(report->find(R"({"task":"23","annotation":"63","reason":"incomplete: round 1)"), std::string::npos);
 }
@@ -256,7 +257,7 @@ TEST(LabelStudioIngest, StreamedOutputEqualsTheKeptRecordsAndErrorsWriteNothing)
 
 TEST(LabelStudioIngest, JsonMinAndDictRootAndNoImagesFolder) {
   IngestOptions o = options_for(kData / "imdial-export.min.json");
-  auto text = read_file(o.input);
+  auto text = read_input(o.input, "a file");
   ASSERT_TRUE(text.ok());
   IngestReport r = ingest_labelstudio_text(*text, "min.json", o);
   ASSERT_TRUE(r.errors.empty()) << r.errors[0].str();
@@ -271,7 +272,7 @@ TEST(LabelStudioIngest, JsonMinAndDictRootAndNoImagesFolder) {
   EXPECT_EQ(rec.source.back().second, SourceValue(std::int64_t{5}));
   EXPECT_EQ(r.skipped.size(), 1u);  // the record with only task data (no annotation)
 
-  auto one = read_file(kData / "one-task.json");
+  auto one = read_input(kData / "one-task.json", "a file");
   ASSERT_TRUE(one.ok());
   IngestOptions no_images;
   no_images.input = "one-task.json";
@@ -946,14 +947,23 @@ TEST(LabelStudioTasks, IngestOfTasksReproducesTheDataset) {
     got.source.clear();
     EXPECT_EQ(got, want) << want.id;
   }
-  // A cloud reference that resolves to no file is an error naming the task's field.
+  // A cloud reference that resolves to no file is a warning (the record is kept without a cloud),
+  // and with require_clouds (--strict) an error naming the task's field.
   fs::remove(tmp / "scenes" / "kitchen_0001.pcd");
-  IngestReport lost = ingest_labelstudio(o);
+  IngestReport kept = ingest_labelstudio(o);
+  ASSERT_TRUE(kept.errors.empty()) << kept.errors[0].str();
+  EXPECT_EQ(kept.records, back.records);
+  ASSERT_EQ(kept.warnings.count(std::string(kCloudNotFound)), 1u);
+  EXPECT_GE(kept.warnings.at(std::string(kCloudNotFound)), 1u);
+  IngestOptions strict = o;
+  strict.require_clouds = true;
+  IngestReport lost = ingest_labelstudio(strict);
   ASSERT_FALSE(lost.errors.empty());
   EXPECT_NE(lost.errors[0].str().find(": data.cloud: point cloud '/data/local-files/?d=imdial/scenes/kitchen_0001.pcd' "
-                                      "not found under --clouds"),
+                                      "not found under --clouds, --images or beside the image (tried "),
             std::string::npos)
       << lost.errors[0].str();
+  EXPECT_NE(lost.errors[0].str().find("); give its folder with --clouds"), std::string::npos) << lost.errors[0].str();
   spit(tmp / "scenes" / "kitchen_0001.pcd", "not read by ingest");
   IngestOptions no_folder = o;
   no_folder.clouds_dir = tmp / "no-such-folder";
@@ -992,8 +1002,8 @@ TEST(LabelStudioCli, MalformedExportExitsTwoWithOneLine) {
                        "--images", kImages.string()});
   EXPECT_EQ(r.exit_code, 2);
   auto lines = imdial::testing::lines_of(r.err);
-  ASSERT_EQ(lines.size(), 2u) << r.err;  // the summary, then the error
-  EXPECT_NE(lines[1].find("bad.json:@38: task 0: malformed JSON"), std::string::npos) << lines[1];
+  ASSERT_EQ(lines.size(), 1u) << r.err;  // nothing was read: the error alone, no summary
+  EXPECT_NE(lines[0].find("bad.json:@38: task 0: malformed JSON"), std::string::npos) << lines[0];
   EXPECT_FALSE(fs::exists(tmp / "o.jsonl"));
   auto bad_choice = run_imdial({"ingest", "labelstudio", (tmp / "bad.json").string(), "-o", "x", "--images",
                                 kImages.string(), "--annotations", "newest"});
@@ -1005,7 +1015,7 @@ TEST(LabelStudioCli, ConfigBoxesTasksAndConvert) {
   TempDir tmp;
   auto config = run_imdial({"labelstudio", "config"});
   EXPECT_EQ(config.exit_code, 0);
-  EXPECT_EQ(config.out, *read_file(kSource / "data/labelstudio/imdial.xml"));
+  EXPECT_EQ(config.out, *read_input(kSource / "data/labelstudio/imdial.xml", "a file"));
   auto boxes = run_imdial({"labelstudio", "boxes", (kData / "rotated-rectangles.json").string()});
   EXPECT_EQ(boxes.exit_code, 0) << boxes.err;
   EXPECT_EQ(imdial::testing::lines_of(boxes.out).size(), 25u);
@@ -1017,7 +1027,7 @@ TEST(LabelStudioCli, ConfigBoxesTasksAndConvert) {
   auto tasks = run_imdial({"labelstudio", "tasks", (tmp / "c.jsonl").string(), "-o", (tmp / "t.json").string(),
                            "--image-url", "/data/local-files/?d=imdial/"});
   EXPECT_EQ(tasks.exit_code, 0) << tasks.err;
-  EXPECT_NE(read_file(tmp / "t.json")->find(R"("image":"/data/local-files/?d=imdial/kitchen_0001.png")"), std::string::npos);
+  EXPECT_NE(read_input(tmp / "t.json", "a file")->find(R"("image":"/data/local-files/?d=imdial/kitchen_0001.png")"), std::string::npos);
 }
 
 }  // namespace

@@ -125,7 +125,7 @@ TEST(Prograsp, MissingImageIsAnErrorWithImagesGiven) {
   LoadedDataset d = read_text(R"([{"instruction": "a", "bbox_cands": [[1, 2, 3, 4]], "gt_bbox": 0, "image_name": "nope.png"}])", ctx);
   ASSERT_EQ(d.errors.size(), 1u);
   EXPECT_EQ(d.errors[0].field, "[0].image_name");
-  EXPECT_NE(d.errors[0].message.find("cannot open"), std::string::npos);
+  EXPECT_NE(d.errors[0].message.find("no such file"), std::string::npos);
 }
 
 }  // namespace

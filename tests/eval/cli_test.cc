@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "fixtures.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/atomic_file.h"
 
 namespace imdial::eval {
@@ -26,8 +27,8 @@ Outcome run(const TempDir& dir, const std::string& args) {
                           (dir / "stderr").string();
   const int status = std::system(cmd.c_str());
   Outcome r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, {}, {}};
-  if (auto o = read_file(dir / "stdout")) r.out = *o;
-  if (auto e = read_file(dir / "stderr")) r.err = *e;
+  if (auto o = read_input(dir / "stdout", "a file")) r.out = *o;
+  if (auto e = read_input(dir / "stderr", "a file")) r.err = *e;
   return r;
 }
 
@@ -64,7 +65,7 @@ TEST_F(EvalCli, JsonOutputToAFile) {
                        " --format json --thresholds 0.5,0.9,1 --bootstrap 100 -o " + (dir / "report.json").string());
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.out.empty());
-  auto text = read_file(dir / "report.json");
+  auto text = read_input(dir / "report.json", "a file");
   ASSERT_TRUE(text.ok());
   simdjson::dom::parser parser;
   simdjson::dom::element doc = parser.parse(*text);
@@ -78,7 +79,7 @@ TEST_F(EvalCli, JsonOutputToAFile) {
   Outcome d = run(dir, "eval " + (dir / "p.jsonl").string() + " --dataset " + dataset +
                        " --format json --thresholds 0.5,0.9,1 --iou double -o " + (dir / "double.json").string());
   EXPECT_EQ(d.code, 0) << d.err;
-  auto dtext = read_file(dir / "double.json");
+  auto dtext = read_input(dir / "double.json", "a file");
   ASSERT_TRUE(dtext.ok());
   simdjson::dom::parser dparser;
   simdjson::dom::element ddoc = dparser.parse(*dtext);
@@ -143,7 +144,7 @@ TEST_F(EvalCli, UsageErrors) {
   EXPECT_EQ(r.code, 2);
   r = run(dir, "eval " + (dir / "none.jsonl").string() + " --dataset " + dataset);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("none.jsonl: cannot open predictions file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("none.jsonl: no such file\n"), std::string::npos) << r.err;
   r = run(dir, "eval --help");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("--bootstrap"), std::string::npos);

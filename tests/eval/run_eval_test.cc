@@ -135,7 +135,7 @@ TEST(RunEval, MissingFilesAreOneErrorEach) {
   ASSERT_TRUE(write_imdial_file(o.dataset, {make_record("r0", Split::kVal, {0, 0, 10, 10})}).ok());
   r = run_eval(o);
   ASSERT_EQ(r.errors.size(), 1u);
-  EXPECT_NE(r.errors[0].str().find("cannot open predictions file"), std::string::npos) << r.errors[0].str();
+  EXPECT_NE(r.errors[0].str().find("p.jsonl: no such file"), std::string::npos) << r.errors[0].str();
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "fixtures.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/eval/evaluate.h"
 #include "imdial/eval/viz.h"
 #include "imdial/formats/atomic_file.h"
@@ -58,7 +59,7 @@ TEST(Viz, ImagesAndIndexFailuresFirst) {
   cv::Mat hit_img = cv::imread((dir / "viz/m/hit-1.png").string(), cv::IMREAD_COLOR);
   ASSERT_FALSE(hit_img.empty());
 
-  auto html = read_file(dir / "viz/index.html");
+  auto html = read_input(dir / "viz/index.html", "a file");
   ASSERT_TRUE(html.ok());
   const auto p_miss = html->find("m/miss-1.png"), p_gone = html->find("m/gone.png"), p_hit = html->find("m/hit-1.png");
   ASSERT_NE(p_miss, std::string::npos);

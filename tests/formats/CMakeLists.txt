@@ -5,6 +5,7 @@ imdial_test(test_formats
   imdial_io_test.cc
   imdial_reader_test.cc
   atomic_file_test.cc
+  input_file_test.cc
   hash_test.cc
   lines_test.cc
   chart_test.cc

@@ -72,14 +72,5 @@ TEST(AtomicFile, MissingFolderIsAnErrorNamingTheFile) {
   EXPECT_NE(s.error().message.find("does not exist"), std::string::npos);
 }
 
-TEST(ReadFile, ReadsBytesAndNamesMissingFiles) {
-  testing::TempDir dir;
-  testing::spit(dir / "b", std::string("a\0b", 3));
-  EXPECT_EQ(read_file(dir / "b")->size(), 3u);
-  auto r = read_file(dir / "missing");
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().file, (dir / "missing").string());
-}
-
 }  // namespace
 }  // namespace imdial

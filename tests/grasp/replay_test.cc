@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/grasp/replay.h"
@@ -43,7 +44,7 @@ struct CliRun {
 CliRun run(const std::string& args) {
   const fs::path io = temp("cli_io"), o = io / "out", e = io / "err";
   const int status = std::system((std::string(IMDIAL_BINARY) + " " + args + " >" + o.string() + " 2>" + e.string()).c_str());
-  return {WEXITSTATUS(status), *read_file(o), *read_file(e)};
+  return {WEXITSTATUS(status), *read_input(o, "a file"), *read_input(e, "a file")};
 }
 
 TEST(Labels, ObjectsFromLabelsMatchTheRender) {
@@ -69,7 +70,7 @@ TEST(Replay, OneCloudAndBox) {
   ASSERT_TRUE(s.ok()) << s.error().str();
   EXPECT_EQ(s->episodes, 1u);
   EXPECT_EQ(s->graspable, 1u);
-  auto text = read_file(o.output);
+  auto text = read_input(o.output, "a file");
   EXPECT_NE(text->find("\"id\":\"scene\""), std::string::npos);
   EXPECT_NE(text->find("\"failure\":\"none\""), std::string::npos);
   EXPECT_NE(text->find("\"grasp_point\":["), std::string::npos);
@@ -114,7 +115,7 @@ TEST(Replay, EpisodesWithDatasetReportBadLines) {
   EXPECT_EQ(s->errors[0].str(), (d / "traces.jsonl").string() + ":5: box: expected 4 numbers [x1, y1, x2, y2], got 2");
   EXPECT_EQ(s->errors[1].line, 6);
   EXPECT_EQ(s->errors[2].str(), (d / "traces.jsonl").string() + ":4: id: 'nope' is not a record of " + (d / "data.imdial.jsonl").string());
-  auto text = *read_file(o.output);
+  auto text = *read_input(o.output, "a file");
   EXPECT_NE(text.find("\"failure\":\"no_box\""), std::string::npos);
 }
 

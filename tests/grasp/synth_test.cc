@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/grasp/synth.h"
 
@@ -114,7 +115,7 @@ TEST(Synth, WriteSceneFiles) {
   ASSERT_TRUE(depth.ok()) << depth.error().str();
   EXPECT_EQ(depth->valid_count(), r.cloud.valid_count());
   EXPECT_EQ(depth->colors, r.cloud.colors);
-  auto truth = read_file(dir / "truth.json");
+  auto truth = read_input(dir / "truth.json", "a file");
   ASSERT_TRUE(truth.ok());
   EXPECT_NE(truth->find("\"name\":\"top\""), std::string::npos);
   EXPECT_FALSE(preset_scene("nope").ok());

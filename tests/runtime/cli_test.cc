@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/image.h"
 
 namespace imdial::runtime {
@@ -11,7 +12,7 @@ using testing::make_temp_dir;
 using testing::run_binary;
 
 std::size_t lines_of(const std::filesystem::path& p) {
-  auto t = read_file(p);
+  auto t = read_input(p, "a file");
   return t.ok() ? static_cast<std::size_t>(std::count(t->begin(), t->end(), '\n')) : 0;
 }
 
@@ -32,14 +33,14 @@ TEST(Cli, TrainRunAndServeEndToEnd) {
   const std::string server = std::string("process:'") + IMDIAL_BINARY + "' module-server --backend baseline:" + model;
   out = run_binary("run " + val + " --modules \"" + server + "\" --oracle-hint -o " + (dir / "b.jsonl").string(), &rc);
   ASSERT_EQ(rc, 0) << out;
-  auto a = *read_file(dir / "a.jsonl"), b = *read_file(dir / "b.jsonl");
+  auto a = *read_input(dir / "a.jsonl", "a file"), b = *read_input(dir / "b.jsonl", "a file");
   const std::string from = "\"modules\":\"baseline:" + model + "\"", to = "\"modules\":\"" + server + "\"";
   for (std::size_t p = 0; (p = a.find(from, p)) != std::string::npos; p += to.size()) a.replace(p, from.size(), to);
   EXPECT_EQ(a, b);
   for (const char* method : {"silent", "gdh"}) {
     out = run_binary("run " + val + " --modules baseline:" + model + " --method " + method + " -o " + (dir / "m.jsonl").string(), &rc);
     EXPECT_EQ(rc, 0) << method << ": " << out;
-    EXPECT_NE(read_file(dir / "m.jsonl")->find(std::string("\"method\":\"") + method + "\""), std::string::npos);
+    EXPECT_NE(read_input(dir / "m.jsonl", "a file")->find(std::string("\"method\":\"") + method + "\""), std::string::npos);
   }
 }
 
@@ -74,7 +75,7 @@ TEST(Cli, TracesSayTheSettingsAndTheDefaultsAreTheReferences) {
     const auto traces = dir / "t.jsonl";
     std::string o = run_binary("run " + val + " --modules baseline:" + model + " " + flags + " -o " + traces.string(), &rc);
     EXPECT_EQ(rc, 0) << flags << ": " << o;
-    auto read = read_file(traces);
+    auto read = read_input(traces, "a file");
     const std::string text = read.ok() ? *read : std::string();
     const auto at = text.find("\"settings\":");
     return at == std::string::npos ? std::string() : text.substr(at, text.find('}', at) - at + 1);
@@ -103,7 +104,7 @@ TEST(Cli, TerminalDialogueDrawsTheScene) {
   ASSERT_TRUE(info.ok()) << info.error().str();
   EXPECT_EQ(info->size.width, 640);
   EXPECT_GT(info->size.height, 480);  // the dialogue caption below the image
-  EXPECT_NE(read_file(dir / "live.jsonl")->find("No, I want the banana."), std::string::npos);
+  EXPECT_NE(read_input(dir / "live.jsonl", "a file")->find("No, I want the banana."), std::string::npos);
 }
 
 }  // namespace

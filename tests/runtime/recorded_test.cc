@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/runtime/dialogue.h"
 #include "imdial/runtime/run.h"
 
@@ -34,7 +35,7 @@ TEST(Recorded, ARecordedRunReplaysToIdenticalTraces) {
     auto again = run(replay);
     ASSERT_TRUE(again.ok()) << again.error().str();
     EXPECT_EQ(again->trips, live->trips);
-    const std::string a = *read_file(o.output), b = *read_file(replay.output);
+    const std::string a = *read_input(o.output, "a file"), b = *read_input(replay.output, "a file");
     EXPECT_EQ(replace_all(a, o.modules, replay.modules), b);
     EXPECT_EQ(std::count(b.begin(), b.end(), '\n'), 20);
   }

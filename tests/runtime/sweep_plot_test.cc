@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "fixtures.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/runtime/sweep_plot.h"
 #include "support/pixels.h"
@@ -34,7 +35,7 @@ TEST(SweepPlot, WritesCsvAndANonBlankPng) {
   auto rows = paper_like_sweep();
   std::reverse(rows.begin(), rows.end());  // any order in; sorted out
   ASSERT_TRUE(write_sweep_outputs(rows, dir / "sweep.csv", dir / "sweep.png").ok());
-  auto csv = read_file(dir / "sweep.csv");
+  auto csv = read_input(dir / "sweep.csv", "a file");
   ASSERT_TRUE(csv.ok());
   std::istringstream in(*csv);
   std::string header, first;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/image.h"
 #include "imdial/runtime/run.h"
 #include "imdial/runtime/sweep.h"
@@ -32,7 +33,7 @@ TEST(Sweep, ParallelGridMatchesSingleRunsAndWritesCsvAndPlot) {
   auto rows = sweep(o);
   ASSERT_TRUE(rows.ok()) << rows.error().str();
   ASSERT_EQ(rows->size(), 6u);
-  auto csv = read_file(dir / "sweep" / "sweep.csv");
+  auto csv = read_input(dir / "sweep" / "sweep.csv", "a file");
   ASSERT_TRUE(csv.ok());
   EXPECT_EQ(std::count(csv->begin(), csv->end(), '\n'), 7);  // header + 6 rows
   EXPECT_TRUE(read_image_info(dir / "sweep" / "sweep.png").ok());

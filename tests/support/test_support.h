@@ -63,10 +63,13 @@ inline std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
-// Runs the imdial binary with `args` (each quoted), stdin from /dev/null (or `stdin_file`).
+// Runs the imdial binary with `args` (each quoted), stdin from /dev/null (or `stdin_file`). A
+// command that does not end within the ceiling (a server started by mistake, a hang) is killed
+// and fails the test loudly: exit 124 and a line on stderr.
+inline constexpr int kCommandCeilingSeconds = 300;
 inline RunResult run_imdial(const std::vector<std::string>& args, const std::string& stdin_file = "/dev/null") {
   TempDir tmp;
-  std::string cmd = shell_quote(IMDIAL_BINARY);
+  std::string cmd = "timeout -k 10 " + std::to_string(kCommandCeilingSeconds) + " " + shell_quote(IMDIAL_BINARY);
   for (const auto& a : args) cmd += " " + shell_quote(a);
   cmd += " <" + shell_quote(stdin_file) + " >" + shell_quote((tmp / "out").string()) + " 2>" +
          shell_quote((tmp / "err").string());
@@ -75,6 +78,7 @@ inline RunResult run_imdial(const std::vector<std::string>& args, const std::str
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.out = slurp(tmp / "out");
   r.err = slurp(tmp / "err");
+  if (r.exit_code == 124) r.err += "(the test killed the command after " + std::to_string(kCommandCeilingSeconds) + " s)\n";
   return r;
 }
 

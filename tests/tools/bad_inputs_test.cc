@@ -1,6 +1,8 @@
 // tests/data/bad/: one malformed input per case, each with NAME.expected holding the command
-// (first line, "# imdial ARGS" with {input} and {out}) and the exact stderr it must print. Every
-// case must exit 2, print exactly the expected lines and write no output file.
+// (first line, "# imdial ARGS" with {input}, {out} and {data} = tests/data) and the exact stderr it
+// must print. Every case must exit 2, print exactly the expected lines and write no output file
+// (nor anything under tests/data). The input is a file NAME.EXT or a folder NAME.d (a folder
+// where a file is expected).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -43,6 +45,15 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
   return s;
 }
 
+// Every path under `dir` with its size, to see that a failed command wrote nothing there.
+std::vector<std::pair<std::string, std::uintmax_t>> tree_of(const fs::path& dir) {
+  std::vector<std::pair<std::string, std::uintmax_t>> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    out.emplace_back(e.path().string(), e.is_regular_file() ? e.file_size() : 0);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 class BadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadInput, GivesItsOneLineErrorsAndExitTwo) {
@@ -55,13 +66,17 @@ TEST_P(BadInput, GivesItsOneLineErrorsAndExitTwo) {
   const std::string out = (dir / "out").string();
   std::vector<std::string> args;
   std::istringstream words(lines[0].substr(9));
-  for (std::string w; words >> w;) args.push_back(replace_all(replace_all(w, "{input}", c.input.string()), "{out}", out));
+  for (std::string w; words >> w;)
+    args.push_back(replace_all(replace_all(replace_all(w, "{input}", c.input.string()), "{out}", out), "{data}",
+                               kBad.parent_path().string()));
+  const auto before = tree_of(kBad.parent_path());
   auto r = testing::run_imdial(args);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   std::string expected;
   for (std::size_t i = 1; i < lines.size(); ++i) expected += replace_all(lines[i], "{input}", c.input.string()) + "\n";
   EXPECT_EQ(r.err, expected);
   EXPECT_FALSE(fs::exists(out)) << "an output was written for bad input";
+  EXPECT_EQ(tree_of(kBad.parent_path()), before) << "the command wrote under tests/data";
 }
 
 INSTANTIATE_TEST_SUITE_P(TestsDataBad, BadInput, ::testing::ValuesIn(cases()), [](const auto& info) {
@@ -70,7 +85,7 @@ INSTANTIATE_TEST_SUITE_P(TestsDataBad, BadInput, ::testing::ValuesIn(cases()), [
   return n;
 });
 
-TEST(BadInputTable, IsNotEmpty) { EXPECT_GE(cases().size(), 20u); }
+TEST(BadInputTable, IsNotEmpty) { EXPECT_GE(cases().size(), 60u); }
 
 }  // namespace
 }  // namespace imdial

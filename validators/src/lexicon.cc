@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 
 namespace imdial::validators {
 namespace {
@@ -71,7 +72,7 @@ bool starts_with_words(std::string_view text, std::string_view phrase) {
 
 // Non-comment, non-blank lines of a list file, with their line numbers.
 Result<std::vector<std::pair<std::int64_t, std::string>>> read_list(const std::filesystem::path& path) {
-  auto text = read_file(path);
+  auto text = read_input(path, "a word list");
   if (!text) return text.error();
   std::vector<std::pair<std::int64_t, std::string>> out;
   std::istringstream in(*text);

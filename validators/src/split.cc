@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "imdial/formats/atomic_file.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/hash.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
@@ -48,7 +49,7 @@ std::string rebase(const std::filesystem::path& input, const std::filesystem::pa
 }
 
 Result<std::vector<std::string>> read_category_file(const std::filesystem::path& path) {
-  auto text = read_file(path);
+  auto text = read_input(path, "a category list");
   if (!text) return text.error();
   std::vector<std::string> out;
   std::istringstream in(*text);

@@ -107,6 +107,9 @@ struct IngestOptions {
   bool round_pixels = false;     // round box corners to integers (off: exact percent -> pixel)
   Split split = Split::kUnassigned;  // for tasks whose data has no split key
   std::size_t max_errors = 20;       // errors collected before giving up
+  // A point cloud the export names but that cannot be found is an error (`--strict`); by default
+  // it is a warning and the record is kept without a cloud (a cloud is optional in IM-Dial).
+  bool require_clouds = false;
   // Also return the records in IngestReport::dataset. The command turns this off: the records then
   // stream to the output's temporary file, so memory does not grow with the export.
   bool keep_records = true;
@@ -123,6 +126,10 @@ struct SkippedItem {
   std::string reason;
 };
 
+// The warning kind of a point cloud that was not found (IngestReport::warnings).
+inline constexpr std::string_view kCloudNotFound =
+    "point cloud not found: record kept without one (give its folder with --clouds; --strict makes this an error)";
+
 struct IngestReport {
   std::size_t tasks = 0;
   std::size_t records = 0;
@@ -135,6 +142,9 @@ struct IngestReport {
   std::size_t ignored_predictions = 0;
   std::size_t ignored_drafts = 0;
   std::vector<Error> errors;  // rejected input: nothing is written when there are any
+  bool fatal = false;         // the export could not be read at all (options, mapping, file): errors has the one cause
+  bool stopped_at_max_errors = false;
+  std::size_t tasks_not_read = 0;  // after the max_errors cut
 
   std::string summary() const;   // one line for stderr
   std::string to_json() const;   // the --report file

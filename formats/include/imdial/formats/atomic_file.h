@@ -44,7 +44,4 @@ class AtomicFile {
 // Writes `bytes` to `target` atomically.
 Status write_file_atomically(const std::filesystem::path& target, std::string_view bytes);
 
-// Reads a whole file. Errors name the file.
-Result<std::string> read_file(const std::filesystem::path& path);
-
 }  // namespace imdial

@@ -16,6 +16,9 @@ enum class ExitCode : int {
   kOk = 0,        // the command ran and found nothing wrong
   kFindings = 1,  // the command ran and found problems (validation findings, skipped records)
   kInput = 2,     // usage error, or an input that cannot be read
+  // A broken invariant only: an internal error (a bug in imdial: "imdial: internal error: ...")
+  // or a broken installation (the image codecs module missing). Never bad input.
+  kInvariant = 3,
 };
 
 // Where and what went wrong. Rendered as one line:

@@ -28,6 +28,9 @@ struct ReadOptions {
   bool check_references = true;
   // Record ids must be unique within the file.
   bool check_unique_ids = true;
+  // A file without records (empty, or blank lines only) is "FILE: no records": a command that
+  // reads nothing and succeeds hides a wrong path or a failed step before it.
+  bool allow_empty = false;
 };
 
 struct LoadedDataset {

@@ -3,6 +3,9 @@
 //   FILE: no such file | is a folder, not an IM-Dial file | cannot open file
 //   FILE:LINE: FIELD: MESSAGE   one per bad line (syntax, types, limits, references), reading goes on
 //   FILE:LINE: id: duplicate record id 'X'   a later record of a repeated id (check_unique_ids)
+//   FILE:1: a Label Studio export (one JSON document), not JSON Lines: read it with ...
+//                               a JSON document where JSON Lines belong: once, stopping the read
+//   FILE: no records            nothing but blank lines (unless ReadOptions::allow_empty)
 //   FILE:LINE: read error
 // The file is read in blocks of lines that worker threads parse (line_blocks.h); records and
 // errors reach the caller in file order on the calling thread, so what a caller sees does not
@@ -12,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <istream>
 #include <string>
 #include <string_view>
@@ -24,6 +28,7 @@
 #include "imdial/formats/id_index.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/line_blocks.h"
+#include "imdial/formats/lines.h"
 
 namespace imdial {
 
@@ -102,19 +107,31 @@ Status ImdialReader::read(std::istream& in, std::string_view name, Project proje
     // (line, id, projected record); the id is kept for the duplicate check, which runs in order.
     std::vector<std::tuple<std::int64_t, std::string, Item>> items;
     std::vector<Error> errors;
+    std::optional<Error> document;  // the file is a JSON document, not JSON Lines
   };
   const std::string file(name);
   SeenIds seen;
   std::int64_t last_line = 0;
+  bool any_line = false;
+  std::optional<Error> document;
   const bool ok = for_each_line_block(
       in, limits::kMaxRecordBytes, threads_,
       [&](const LineBlock& block) {
         Parsed out;
         out.items.reserve(block.lines.size());
+        // Only the first block can start the file (line 1); its first non-blank line is the file's.
+        bool first_of_file = !block.lines.empty() && block.lines.front().number == 1;
         for (const LineBlock::Line& l : block.lines) {
           auto rec = parse_imdial_line(block.view(l), l.overlong, options_, file, l.number);
           if (!rec) continue;  // a blank line holds no record
+          const bool first = std::exchange(first_of_file, false);
           if (!*rec) {
+            if (first && !l.overlong) {
+              if (auto doc = json_document_not_lines(block.view(l), block.text)) {
+                out.document = located(make_error(std::move(*doc)), file, l.number);
+                return out;
+              }
+            }
             out.errors.push_back(std::move(rec->error()));
             continue;
           }
@@ -124,6 +141,11 @@ Status ImdialReader::read(std::istream& in, std::string_view name, Project proje
         return out;
       },
       [&](Parsed&& block) {
+        if (block.document) {
+          document = std::move(block.document);
+          return false;
+        }
+        any_line = any_line || !block.items.empty() || !block.errors.empty();
         // Errors and records of one block are merged by line, so errors stay in file order and a
         // record sees only the errors before it.
         auto e = block.errors.begin();
@@ -143,8 +165,14 @@ Status ImdialReader::read(std::istream& in, std::string_view name, Project proje
         return true;
       },
       block_bytes_, &last_line);
-  if (ok) return {};
-  return located(make_error("read error"), file, last_line);
+  if (!ok) return located(make_error("read error"), file, last_line);
+  if (document) return std::move(*document);
+  if (!any_line && errors_.empty() && !options_.allow_empty) {
+    Error e = make_error("no records");
+    e.file = file;
+    return e;
+  }
+  return {};
 }
 
 }  // namespace imdial

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/error.h"
 #include "imdial/formats/limits.h"
 #include "imdial/formats/lines.h"
@@ -62,17 +63,14 @@ bool for_each_line_block(std::istream& in, std::size_t max_line, unsigned thread
   return !reader.bad();
 }
 
-// The same over a file, with the JSON Lines limit and the default thread count. Errors: "cannot
-// open <what>" (nothing consumed), or "read error" at the last line read.
+// The same over a file, with the JSON Lines limit and the default thread count. Errors: those of
+// open_input (input_file.h; `what` as it takes it, "a predictions file"), nothing consumed, or
+// "read error" at the last line read.
 template <class Work, class Consume>
 Status for_each_line_block_in_file(const std::filesystem::path& path, std::string_view what, Work work,
                                    Consume consume) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    Error e = make_error("cannot open " + std::string(what));
-    e.file = path.string();
-    return e;
-  }
+  std::ifstream in;
+  if (auto s = open_input(path, what, in); !s) return s;
   std::int64_t lines = 0;
   if (for_each_line_block(in, limits::kMaxRecordBytes, default_parse_threads(), std::move(work), std::move(consume),
                           4u << 20, &lines))

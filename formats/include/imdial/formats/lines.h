@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
+#include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -39,5 +41,13 @@ class LineReader {
 
 // True when a line holds only spaces and tabs (JSON Lines readers skip such lines).
 bool is_blank_line(std::string_view line);
+
+// A JSON document spread over lines, given where JSON Lines are expected (a Label Studio export:
+// "[" alone on the first line, then indented tasks), fails on every line; the readers say so once
+// instead. `first_line` is the first non-blank line, which did not parse; `head` the text from the
+// start of the file (the first block is plenty). The message, naming the command that reads such
+// a file, or nullopt when the line does not open a document ('[' that does not parse, or '{'
+// alone).
+std::optional<std::string> json_document_not_lines(std::string_view first_line, std::string_view head);
 
 }  // namespace imdial

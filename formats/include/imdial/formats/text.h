@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace imdial {
@@ -19,5 +20,8 @@ struct FourNumbers {
   std::array<double, 4> values{};
 };
 std::optional<FourNumbers> split_four_numbers(std::string_view text);
+
+// "1 task", "2 tasks", "0 tasks": a count with its noun (`many` when not the noun + "s").
+std::string plural(std::size_t n, std::string_view one, std::string_view many = {});
 
 }  // namespace imdial

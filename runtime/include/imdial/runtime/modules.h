@@ -132,6 +132,8 @@ class RecordingBackend : public ModuleBackend {
   Status close() override { return inner_->close(); }
   bool resolves_question_refs() const override { return inner_->resolves_question_refs(); }
   bool propose_scores_are_vg_scores() const override { return inner_->propose_scores_are_vg_scores(); }
+  // The recording (JSON Lines, one trip per line), and the same written atomically to `file`.
+  std::string text() const;
   Status save(const std::filesystem::path& file) const;
 
  private:

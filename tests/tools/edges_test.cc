@@ -1,0 +1,168 @@
+// The commands at their edges (issue 19), on the bundled sample: each test runs the real binary
+// and checks the exact message, the exit code, and that a failed command left its outputs as they
+// were. The one-line cases (a folder or an empty file where a file is expected, a JSON document
+// where JSON Lines belong) are in tests/data/bad/ (bad_inputs_test.cc).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "support/test_support.h"
+
+namespace imdial {
+namespace {
+
+namespace fs = std::filesystem;
+using ::imdial::testing::lines_of;
+using ::imdial::testing::run_imdial;
+using ::imdial::testing::slurp;
+using ::imdial::testing::spit;
+using ::imdial::testing::TempDir;
+
+const fs::path kSample = fs::path(IMDIAL_SOURCE_DIR) / "data" / "sample";
+const std::string kExport = (kSample / "labelstudio-export.json").string();
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  return n;
+}
+
+// Every path under `dir` with its bytes: what a failed command must leave as it was.
+std::vector<std::pair<std::string, std::string>> snapshot(const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    out.emplace_back(fs::relative(e.path(), dir).string(), e.is_regular_file() ? slurp(e.path()) : std::string("<dir>"));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// A copy of the sample's images alone: the export's clouds are then nowhere to be found.
+fs::path images_without_clouds(const TempDir& dir) {
+  const fs::path images = dir / "elsewhere" / "images";
+  fs::create_directories(images);
+  for (const auto& e : fs::directory_iterator(kSample / "images"))
+    if (e.path().extension() == ".png") fs::copy_file(e.path(), images / e.path().filename());
+  return images;
+}
+
+TEST(IngestSample, TheReadmeFormFindsTheCloudsBesideTheImages) {
+  TempDir dir;
+  const fs::path out = dir / "d.imdial.jsonl";
+  auto r = run_imdial({"ingest", "labelstudio", kExport, "-o", out.string(), "--images", (kSample / "images").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "imdial: labelstudio: 50 tasks, 50 records, 0 skipped, 0 warnings\n");
+  const std::string text = slurp(out);
+  EXPECT_EQ(count_of(text, "\n"), 50u);
+  // "imdial-sample/images/learn0.png" and "imdial-sample/scenes/learn0.pcd" in the export: the
+  // cloud is ../scenes/ from wherever the image was found.
+  EXPECT_EQ(count_of(text, "\"cloud\":{\"file\":\""), 50u);
+  EXPECT_NE(text.find("scenes/learn0.pcd\""), std::string::npos);
+}
+
+TEST(IngestSample, ACloudNotFoundIsOneWarningWithItsCountAndTheRecordIsKept) {
+  TempDir dir;
+  const fs::path images = images_without_clouds(dir);
+  const fs::path out = dir / "d.imdial.jsonl";
+  auto r = run_imdial({"ingest", "labelstudio", kExport, "-o", out.string(), "--images", images.string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = lines_of(r.err);
+  ASSERT_EQ(lines.size(), 2u) << r.err;
+  EXPECT_EQ(lines[0].rfind("imdial: warning: point cloud not found: record kept without one (give its folder with "
+                           "--clouds; --strict makes this an error) (50 times; first: task 40: annotation 100: point "
+                           "cloud '/data/local-files/?d=imdial-sample/scenes/learn0.pcd' not found under --images or "
+                           "beside the image (tried ",
+                           0),
+            0u)
+      << lines[0];
+  EXPECT_EQ(lines[1], "imdial: labelstudio: 50 tasks, 50 records, 0 skipped, 50 warnings");
+  const std::string text = slurp(out);
+  EXPECT_EQ(count_of(text, "\n"), 50u);
+  EXPECT_EQ(count_of(text, "\"cloud\""), 0u);
+}
+
+TEST(IngestSample, StrictMakesItAnErrorSummarisedOnceAndSaysWhereItStopped) {
+  TempDir dir;
+  const fs::path images = images_without_clouds(dir);
+  const fs::path out = dir / "d.imdial.jsonl";
+  spit(out, "the old dataset\n");
+  auto r = run_imdial({"ingest", "labelstudio", kExport, "-o", out.string(), "--images", images.string(), "--strict"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  const auto lines = lines_of(r.err);
+  ASSERT_EQ(lines.size(), 5u) << r.err;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NE(lines[i].find(": task " + std::to_string(40 + i) + ": annotation " + std::to_string(100 + i) +
+                            ": data.cloud: point cloud '"),
+              std::string::npos)
+        << lines[i];
+    EXPECT_NE(lines[i].find("); give its folder with --clouds"), std::string::npos) << lines[i];
+  }
+  EXPECT_EQ(lines[3],
+            "imdial: ... and 17 more like the last (data.cloud: point cloud '…' not found under --images or beside the "
+            "image; give its folder with --clouds)");
+  EXPECT_EQ(lines[4], "imdial: labelstudio: 20 tasks, 0 records, 0 skipped, 0 warnings; stopped after 20 errors; 30 "
+                      "tasks not read");
+  EXPECT_EQ(slurp(out), "the old dataset\n");
+  // --max-errors moves the cut; --clouds resolves them.
+  auto few = run_imdial({"ingest", "labelstudio", kExport, "-o", out.string(), "--images", images.string(), "--strict",
+                         "--max-errors", "2"});
+  EXPECT_EQ(lines_of(few.err).back(), "imdial: labelstudio: 2 tasks, 0 records, 0 skipped, 0 warnings; stopped after 2 "
+                                      "errors; 48 tasks not read");
+  auto ok = run_imdial({"ingest", "labelstudio", kExport, "-o", out.string(), "--images", images.string(), "--strict",
+                        "--clouds", (kSample / "scenes").string()});
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(count_of(slurp(out), "\"cloud\""), 50u);
+}
+
+TEST(IngestSample, AReportThatCannotBeWrittenFailsBeforeTheDatasetIsWritten) {
+  TempDir dir;
+  fs::create_directories(dir / "report-folder");
+  const fs::path out = dir / "d.imdial.jsonl";
+  const auto before = snapshot(dir.path());
+  auto r = run_imdial({"ingest", "labelstudio", kExport, "-o", out.string(), "--images", (kSample / "images").string(),
+                       "--report", (dir / "report-folder").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "imdial: " + (dir / "report-folder").string() + ": is a folder, not a file (the --report JSON)\n");
+  EXPECT_EQ(snapshot(dir.path()), before);
+  auto missing = run_imdial({"ingest", "labelstudio", kExport, "-o", out.string(), "--images",
+                             (kSample / "images").string(), "--report", (dir / "no" / "r.json").string()});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_EQ(missing.err, "imdial: " + (dir / "no" / "r.json").string() + ": --report: cannot write: folder " +
+                             (dir / "no").string() + " does not exist\n");
+  EXPECT_EQ(snapshot(dir.path()), before);
+}
+
+TEST(ExportEdges, AFailedExportLeavesNoFolderAndAnOldOneAsItWas) {
+  TempDir dir;
+  spit(dir / "truncated.imdial.jsonl", "{\"imdial\":1,\"id\":\"r1\",\"split\":\"val\",\"ima\n");
+  const auto before = snapshot(dir.path());
+  auto r = run_imdial({"export", "all", (dir / "truncated.imdial.jsonl").string(), "-o", (dir / "ex" / "deeper").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "imdial: " + (dir / "truncated.imdial.jsonl").string() + ":1: unterminated JSON string\n");
+  EXPECT_EQ(snapshot(dir.path()), before) << "the failed export left a folder behind";
+  fs::create_directories(dir / "old");
+  spit(dir / "old" / "val_vg.tsv", "old rows\n");
+  const auto with_old = snapshot(dir.path());
+  r = run_imdial({"export", "all", (dir / "truncated.imdial.jsonl").string(), "-o", (dir / "old").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(snapshot(dir.path()), with_old);
+}
+
+TEST(RunEdges, AnOutputThatCannotBeWrittenFailsBeforeAnyOtherIsWritten) {
+  TempDir dir;
+  auto ingest = run_imdial({"ingest", "labelstudio", kExport, "-o", (dir / "d.imdial.jsonl").string(), "--images",
+                            (kSample / "images").string()});
+  ASSERT_EQ(ingest.exit_code, 0) << ingest.err;
+  auto train = run_imdial({"train-baseline", (dir / "d.imdial.jsonl").string(), "-o", (dir / "m.json").string()});
+  ASSERT_EQ(train.exit_code, 0) << train.err;
+  fs::create_directories(dir / "a-folder");
+  const auto before = snapshot(dir.path());
+  auto r = run_imdial({"run", (dir / "d.imdial.jsonl").string(), "--modules", "baseline:" + (dir / "m.json").string(),
+                       "--user", "oracle", "-o", (dir / "traces.jsonl").string(), "--record",
+                       (dir / "a-folder").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "imdial: " + (dir / "a-folder").string() + ": is a folder, not a file name for the output\n");
+  EXPECT_EQ(snapshot(dir.path()), before) << "the traces were written although the run failed";
+}
+
+}  // namespace
+}  // namespace imdial
