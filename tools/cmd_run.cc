@@ -28,6 +28,9 @@ int run_run(int argc, char** argv) {
   add_dialogue_flags(app, flags, o.dialogue, "question region: random (default, the paper) | top | infogain");
   add_option_with_default(app, "--seed", o.dialogue.seed, "seed (default {})");
   app.add_option("--stop-at", stop_at, "stop asking once the top posterior reaches P");
+  app.add_option("--label", o.dialogue.label,
+                 "the method name the traces carry (default: the method, plus -STRATEGY when --strategy is not the "
+                 "default: prograsp-top); name runs that differ in --lambda or --rounds apart to evaluate them together");
   app.add_option("--id", o.id, "run only this record");
   app.add_option("--record", o.record, "also write the module trips here (replay with --modules recorded:FILE)");
   app.add_option("--draw", o.draw, "with --id: write a PNG with the candidates, r^q, r_hat (red) and r* (green)");

@@ -20,7 +20,7 @@ void print_usage(std::ostream& out) {
     out << "  " << name << c.summary << '\n';
   }
   out << "\nexit codes: 0 ok, 1 the command found problems, 2 usage or input error (one line: FILE:LINE: field: message),\n"
-         "  3 a broken invariant only (\"internal error\": a bug in imdial, please report it; or a broken installation)\n";
+         "3 a broken invariant only (\"internal error\": a bug in imdial, please report it; or a broken installation)\n";
 }
 
 }  // namespace

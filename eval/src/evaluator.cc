@@ -6,6 +6,7 @@
 #include <map>
 
 #include "evaluator.h"
+#include "imdial/formats/text.h"
 
 namespace imdial::eval::internal {
 namespace {
@@ -138,6 +139,17 @@ EvalResult Evaluator::finish(std::vector<std::string> files) {
   report.methods = methods_;
   report.method_settings = method_settings_;
 
+  for (const auto& [key, d] : repeats_) {
+    const auto& [method, first_file, file] = key;
+    if (d.count < 2) continue;  // one repeated id: a slip in one file, not two runs
+    std::string& m = errors_[d.error_index].message;
+    if (files_[first_file] == file) {
+      m += "; " + plural(d.count, "id") + " of method '" + method + "' twice in this file: one run per file";
+    } else {
+      m += "; " + plural(d.count, "id") + " of method '" + method + "' in both " + files_[first_file] + " and this file";
+    }
+    m += " (name the runs apart: imdial run --label NAME, or imdial eval --labels A,B)";
+  }
   std::vector<Error> errors = std::move(malformed_);
   const std::size_t n_malformed = errors.size();
   std::move(errors_.begin(), errors_.end(), std::back_inserter(errors));

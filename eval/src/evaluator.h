@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
 #include "imdial/eval/evaluate.h"
@@ -107,9 +108,19 @@ class Evaluator {
     }
     const std::size_t m = it->second;
     Slot& slot = placed_[m][*p.record];
-    if (slot.scored.present)
-      return at("id", "second prediction for '" + p.id + "' of method '" + p.method + "' (first at " +
-                          files_[slot.file] + ":" + std::to_string(slot.line) + ")");
+    if (slot.scored.present) {
+      // Two runs under one method name repeat every id: one error per pair of files, with the count
+      // and the fix (filled in by finish()), at the first repeat.
+      const auto key = std::make_tuple(p.method, slot.file, std::string(file));
+      auto [d, first] = repeats_.try_emplace(key);
+      if (first) {
+        d->second.error_index = errors_.size();
+        at("id", "second prediction for '" + p.id + "' of method '" + p.method + "' (first at " + files_[slot.file] +
+                     ":" + std::to_string(slot.line) + ")");
+      }
+      ++d->second.count;
+      return;
+    }
     slot.scored = p.scored;
     slot.file = file_index(file);
     slot.line = p.line;
@@ -150,6 +161,11 @@ class Evaluator {
   std::vector<std::array<bool, 6>> evaluated_;  // [method][split]: the method was run on it
   std::vector<std::string> files_;
   std::vector<Error> malformed_, errors_;
+  struct Duplicates {
+    std::size_t error_index = 0;  // in errors_
+    std::size_t count = 0;
+  };
+  std::map<std::tuple<std::string, std::size_t, std::string>, Duplicates> repeats_;  // (method, first file, file)
   std::vector<std::size_t> duplicates_;
   std::vector<std::vector<GraspOutcome>> grasps_;  // [predictions file option][record]
 };

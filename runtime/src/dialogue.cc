@@ -51,7 +51,17 @@ Status DialogueOptions::check() const {
   if (!(lambda >= 0 && lambda <= 1)) return make_error("lambda must be in [0, 1]", "--lambda");
   if (merge_iou && !(*merge_iou > 0 && *merge_iou <= 1)) return make_error("the merge IoU must be in (0, 1]", "--merge-iou");
   if (stop_at && !(*stop_at > 0 && *stop_at <= 1)) return make_error("--stop-at must be in (0, 1]", "--stop-at");
+  if (label.find_first_of(" \t\n\",") != std::string::npos)
+    return make_error("'" + label + "': a name without spaces, commas or quotes", "--label");
   return {};
+}
+
+std::string DialogueOptions::method_name() const {
+  if (!label.empty()) return label;
+  std::string name(to_string(method));
+  const bool asks = method != Method::kSilent && method != Method::kGdh;
+  if (asks && strategy != DialogueOptions{}.strategy) name += "-" + std::string(to_string(strategy));
+  return name;
 }
 
 double DialogueOptions::effective_lambda() const {
@@ -240,7 +250,7 @@ void boxes_json(JsonWriter& w, const std::vector<Box>& v) {
 
 std::string format_trace(const Trace& t, const std::vector<std::pair<std::string, std::string>>& settings_extra) {
   JsonWriter w;
-  w.begin_object().key("id").value(t.id).key("method").value(to_string(t.options.method)).key("box");
+  w.begin_object().key("id").value(t.id).key("method").value(t.options.method_name()).key("box");
   if (t.box) w.value(*t.box);
   else w.null();
   w.key("rounds").begin_array();

@@ -164,5 +164,34 @@ TEST(RunEdges, AnOutputThatCannotBeWrittenFailsBeforeAnyOtherIsWritten) {
   EXPECT_EQ(snapshot(dir.path()), before) << "the traces were written although the run failed";
 }
 
+TEST(RunEdges, RunsThatDifferCanBeEvaluatedTogether) {
+  TempDir dir;
+  const std::string data = (dir / "d.imdial.jsonl").string(), model = (dir / "m.json").string();
+  ASSERT_EQ(run_imdial({"ingest", "labelstudio", kExport, "-o", data, "--images", (kSample / "images").string()}).exit_code, 0);
+  ASSERT_EQ(run_imdial({"train-baseline", data, "-o", model}).exit_code, 0);
+  auto run = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"run", data, "--modules", "baseline:" + model, "--user", "oracle", "-o", (dir / out).string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto r = run_imdial(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return (dir / out).string();
+  };
+  const std::string top = run("top.jsonl", {"--strategy", "top"}), info = run("info.jsonl", {"--strategy", "infogain"});
+  const std::string plain = run("plain.jsonl", {}), lam = run("lambda.jsonl", {"--lambda", "0.5"});
+  EXPECT_NE(slurp(top).find("\"method\":\"prograsp-top\""), std::string::npos);
+  EXPECT_NE(slurp(info).find("\"method\":\"prograsp-infogain\""), std::string::npos);
+  EXPECT_NE(slurp(plain).find("\"method\":\"prograsp\""), std::string::npos);  // the default strategy: the paper's name
+  auto together = run_imdial({"eval", top, info, plain, "--dataset", data});
+  EXPECT_EQ(together.exit_code, 0) << together.err;
+  // Same name, different --lambda: one line for the whole file, with the count and the fix.
+  auto clash = run_imdial({"eval", plain, lam, "--dataset", data});
+  EXPECT_EQ(clash.exit_code, 2);
+  EXPECT_EQ(clash.err, "imdial: " + lam + ":1: id: second prediction for 'ls-40' of method 'prograsp' (first at " + plain +
+                           ":1); 50 ids of method 'prograsp' in both " + plain +
+                           " and this file (name the runs apart: imdial run --label NAME, or imdial eval --labels A,B)\n");
+  const std::string named = run("named.jsonl", {"--lambda", "0.5", "--label", "prograsp-l0.5"});
+  EXPECT_EQ(run_imdial({"eval", plain, named, "--dataset", data}).exit_code, 0);
+}
+
 }  // namespace
 }  // namespace imdial

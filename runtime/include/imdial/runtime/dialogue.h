@@ -55,8 +55,13 @@ struct DialogueOptions {
   // infogain: the answers whose A-int likelihoods model the user's reply.
   std::string probe_yes = "yes";
   std::string probe_no = "no";
+  // The method name the traces carry (their "method", eval's method): `--label`; empty = the
+  // method's name, with "-STRATEGY" when a questioning method runs a strategy other than the
+  // default (prograsp-top), so runs that differ in it can be evaluated together.
+  std::string label;
   Status check() const;
   double effective_lambda() const;
+  std::string method_name() const;
 };
 
 struct RoundTrace {
