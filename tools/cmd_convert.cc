@@ -4,6 +4,7 @@
 #include "commands.h"
 #include "imdial/converters/dataset_formats.h"
 #include "imdial/formats/json.h"
+#include "imdial/formats/text.h"
 
 namespace imdial::tools {
 
@@ -15,7 +16,8 @@ int run_convert(int argc, char** argv) {
   app.add_option("input", opt.input, "input file")->required();
   app.add_option("-o,--output", opt.output, "output file (written atomically)")->required();
   add_option_with_default(app, "--from", opt.from, "input format: " + converters::dataset_format_names() + " (default {})");
-  add_option_with_default(app, "--to", opt.to, "output format: " + converters::dataset_format_names() + " (default {})");
+  add_option_with_default(app, "--to", opt.to, "output format: " + converters::dataset_format_names(true) +
+                                                   " (default {}; Label Studio tasks: imdial labelstudio tasks)");
   app.add_option("--split", split, "split for formats that carry none (prograsp): train, val, test-seen, ...");
   app.add_option("--images", opt.context.images_dir, "folder of the images named by the input (size and sha256 are read)");
   app.add_option("--size", size, with_default("image size assumed without --images (default {})", opt.context.image_size));
@@ -36,8 +38,8 @@ int run_convert(int argc, char** argv) {
     w.key("warnings").value(static_cast<std::int64_t>(report.stats.warnings.size())).end_object();
     std::cout << w.str() << '\n';
   } else {
-    std::cout << "wrote " << report.records << " records (" << opt.to << ") to " << opt.output.string();
-    if (!report.stats.warnings.empty()) std::cout << ", " << report.stats.warnings.size() << " warnings";
+    std::cout << "wrote " << plural(report.records, "record") << " (" << opt.to << ") to " << opt.output.string();
+    if (!report.stats.warnings.empty()) std::cout << ", " << plural(report.stats.warnings.size(), "warning");
     std::cout << '\n';
   }
   return 0;

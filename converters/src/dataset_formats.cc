@@ -41,9 +41,10 @@ const DatasetFormat* find_dataset_format(std::string_view name) {
   return nullptr;
 }
 
-std::string dataset_format_names() {
+std::string dataset_format_names(bool writable) {
   std::string out;
   for (const DatasetFormat& f : kFormats) {
+    if (writable && !f.write) continue;
     if (!out.empty()) out += ", ";
     out += f.name;
   }
@@ -54,8 +55,13 @@ Status ConvertOptions::check() const {
   if (!find_dataset_format(from))
     return make_error("unknown format '" + from + "' (known: " + dataset_format_names() + ")", "--from");
   const DatasetFormat* t = find_dataset_format(to);
-  if (!t) return make_error("unknown format '" + to + "' (known: " + dataset_format_names() + ")", "--to");
-  if (!t->write) return make_error("format '" + to + "' cannot be written", "--to");
+  if (!t) return make_error("unknown format '" + to + "' (known: " + dataset_format_names(true) + ")", "--to");
+  if (!t->write) {
+    if (to == "labelstudio")
+      return make_error("'labelstudio' is read-only here: Label Studio tasks are written by `imdial labelstudio tasks D -o "
+                        "tasks.json --image-url PREFIX` (writable: " + dataset_format_names(true) + ")", "--to");
+    return make_error("format '" + to + "' cannot be written (writable: " + dataset_format_names(true) + ")", "--to");
+  }
   if (input.empty()) return make_error("no input file", "INPUT");
   if (output.empty()) return make_error("no output file", "-o");
   return {};

@@ -45,8 +45,8 @@ struct DatasetFormat {
 
 std::span<const DatasetFormat> dataset_formats();
 const DatasetFormat* find_dataset_format(std::string_view name);
-// "imdial, prograsp"
-std::string dataset_format_names();
+// "imdial, prograsp, labelstudio"; with `writable`, only the formats convert can write.
+std::string dataset_format_names(bool writable = false);
 
 struct ConvertOptions {
   std::filesystem::path input;
