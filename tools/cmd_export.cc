@@ -23,6 +23,9 @@ int run_export(int argc, char** argv) {
   app.add_option("--format", format,
                  choices_help("ofa-tsv (default: the reference layouts) or jsonl", opt.format, converters::parse_export_format));
   add_option_with_default(app, "--bins", opt.bins, "number of location bins (default {})");
+  app.add_flag("--clip", opt.clip,
+               "clip region boxes that reach outside their image to it, and count them (default: such a box is an "
+               "error naming its record)");
   app.add_option("--quant", quant, "round or floor for every module (default round; floor for VG under --compat reference)");
   app.add_option("--prompts", prompts, "prompt set: reference (data/prompts/reference.json) or a JSON file");
   app.add_option("--compat", compat,

@@ -20,6 +20,7 @@ struct QuantArgs {
   Quantizer quantizer;  // --bins, --mode
   std::string mode;     // parsed when given
   OutputFormat format = OutputFormat::kText;
+  bool clip = false;  // quantize: clip boxes reaching outside the image instead of failing
 };
 
 // The command line quantize and dequantize share (--mode: quantize only). Returns -1 to carry
@@ -29,9 +30,13 @@ int parse_quant_args(int argc, char** argv, CommandApp& app, std::string input_h
   app.add_option("-o,--output", a.output, "output dataset (dataset mode)");
   app.add_option("--size", a.size, "image size WIDTHxHEIGHT (single-box mode)");
   add_option_with_default(app, "--bins", a.quantizer.bins, "number of bins (default {})");
-  if (with_mode)
+  if (with_mode) {
     app.add_option("--mode", a.mode,
                    choices_help("round (default) or floor (the reference VG training files)", a.quantizer.mode, parse_quant_mode));
+    app.add_flag("--clip", a.clip,
+                 "clip a box that reaches outside the image to it, and say so (default: an error; an inverted box is "
+                 "always one)");
+  }
   add_format_option(app, a.format);
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   return with_mode ? parse_if_given(app, "--mode", a.mode, parse_quant_mode, a.quantizer.mode) : -1;
@@ -94,20 +99,25 @@ int run_quantize(int argc, char** argv) {
   if (int rc = check_bins(q); rc >= 0) return rc;
 
   if (std::filesystem::is_regular_file(a.input)) {
-    // Boxes outside their image get the edge bins (the reference would write bins past 999):
-    // counted, and the first named, instead of clamped silently.
-    std::size_t outside = 0;
-    std::string first;
+    // A box outside its image would get the edge bins (the reference writes bins past 999): an
+    // error naming the record and field, or with --clip clipped first and counted.
+    std::size_t clipped = 0;
     const int rc = dataset_mode(a, [&](Record& r) {
-      for (std::size_t i = 0; i < r.regions.size(); ++i)
-        if (!inside_image(r.regions[i].box, r.image.size()) && outside++ == 0)
-          first = "record " + r.id + " regions[" + std::to_string(i) + "].box " + to_string(r.regions[i].box);
+      for (std::size_t i = 0; i < r.regions.size(); ++i) {
+        Box& box = r.regions[i].box;
+        if (auto fault = box_fault(box, r.image.size())) {
+          if (!a.clip || fault->inverted)
+            return Status(make_error("record '" + r.id + "': box " + to_string(box) + ": " + fault->message +
+                                         (fault->inverted ? "" : " (--clip clips it to the image)"),
+                                     "regions[" + std::to_string(i) + "].box"));
+          box = clip(box, r.image.size());
+          ++clipped;
+        }
+      }
       add_quantized_view(r, q);
       return Status{};
     });
-    if (rc == 0 && outside)
-      report_warnings({std::to_string(outside) + " region boxes reach outside their image; their bins are clamped to 0.." +
-                       std::to_string(q.bins - 1) + " (first: " + first + ")"});
+    if (rc == 0 && clipped) report_warnings({plural(clipped, "region box", "region boxes") + " clipped to their image (--clip)"});
     return rc;
   }
   if (!split_four_numbers(a.input))
@@ -115,19 +125,25 @@ int run_quantize(int argc, char** argv) {
   // A NaN or infinite corner has no bin (and cast to int it is undefined).
   const auto parsed = box_from_text(a.input);
   if (!parsed) return report_error(parsed.error());
-  const Box box = *parsed;
+  const Box given = *parsed;
   auto size = single_box_size(a, "a single box needs --size WIDTHxHEIGHT");
   if (!size) return report_error(size.error());
+  Box box = given;
+  const auto fault = box_fault(box, *size);
+  if (fault && (!a.clip || fault->inverted))
+    return report_error(make_error("box " + to_string(box) + ": " + fault->message +
+                                   (fault->inverted ? "" : " (--clip clips it to the image)"), "BOX"));
+  const bool clamped = fault.has_value();
+  if (clamped) {
+    box = clip(box, *size);
+    report_warnings({"box " + to_string(given) + " " + fault->message + ": clipped to " + to_string(box) + " (--clip)"});
+  }
   const auto k = q.to_bins(box, *size);
-  const bool clamped = !inside_image(box, *size);
-  if (clamped)
-    report_warnings({"box " + to_string(box) + " reaches outside the " + std::to_string(size->width) + "x" +
-                     std::to_string(size->height) + " image; its bins are clamped to 0.." + std::to_string(q.bins - 1)});
   if (a.format == OutputFormat::kJson) {
     JsonWriter w;
     w.begin_object().key("tokens").value(q.to_tokens(box, *size)).key("bins").begin_array();
     for (int v : k) w.value(v);
-    w.end_array().key("mode").value(to_string(q.mode)).key("num_bins").value(q.bins).key("clamped").value(clamped).end_object();
+    w.end_array().key("mode").value(to_string(q.mode)).key("num_bins").value(q.bins).key("clipped").value(clamped).end_object();
     std::cout << w.str() << '\n';
   } else {
     std::cout << q.to_tokens(box, *size) << '\n';

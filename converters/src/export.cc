@@ -96,13 +96,12 @@ std::string join_slash(std::span<const std::string> texts) {
   return out;
 }
 
-// The boxes' <bin_k> tokens. A box reaching outside the image gets the edge bins (the quantiser
-// clamps, where the reference would write <bin_1093>); each such box is counted and reported.
+// The boxes' <bin_k> tokens. Every box is inside its image here (export_dataset checks or clips
+// each record's boxes first).
 std::string tokens_of(const Quantizer& q, std::span<const Box> boxes, Size size,
-                      std::vector<std::array<int, 4>>& bins, ExampleCounts& counts) {
+                      std::vector<std::array<int, 4>>& bins, ExampleCounts&) {
   std::string out;
   for (const Box& b : boxes) {
-    if (!inside_image(b, size)) ++counts.boxes_outside_image;
     auto k = q.to_bins(b, size);
     bins.push_back(k);
     for (int v : k) {
@@ -302,8 +301,7 @@ std::vector<std::string> ExportReport::warnings() const {
   add(counts.over_five_boxes, "VG targets with more than 5 boxes (beyond the reference's 20-token generation limit)");
   add(counts.rounds_beyond_first, "rounds beyond the first not exported (--compat reference holds one round)");
   add(counts.no_question_region, "Q-gen examples not exported: no first candidate to ask about (--compat reference)");
-  add(counts.boxes_outside_image, "quantised boxes reach outside their image: their bins are clamped to the edge (0.." +
-                                       std::to_string(1000 - 1) + " at 1000 bins; validate reports the boxes)");
+  add(counts.boxes_clipped, "region boxes reaching outside their image clipped to it (--clip)");
   add(image_rereads, "image files read again after eviction from the image cache (raise --image-cache-mb)");
   return w;
 }
@@ -350,7 +348,7 @@ std::string export_manifest(const ExportOptions& o, const ExampleSettings& s, co
   w.key("over_five_boxes").value(static_cast<std::int64_t>(r.counts.over_five_boxes));
   w.key("rounds_beyond_first").value(static_cast<std::int64_t>(r.counts.rounds_beyond_first));
   w.key("no_question_region").value(static_cast<std::int64_t>(r.counts.no_question_region));
-  w.key("boxes_outside_image").value(static_cast<std::int64_t>(r.counts.boxes_outside_image));
+  w.key("boxes_clipped").value(static_cast<std::int64_t>(r.counts.boxes_clipped));
   w.key("skipped_by_split").value(static_cast<std::int64_t>(r.skipped_by_split));
   w.end_object();
   w.key("images").begin_object().key("reads").value(static_cast<std::int64_t>(r.image_reads));
@@ -415,6 +413,23 @@ ExportReport export_dataset(const ExportOptions& o) {
   // Returns false (stop reading) when a write fails.
   const Status read = reader.read(in, o.dataset.string(), [&](Record&& rec, std::int64_t line) {
     ++report.records;
+    for (std::size_t i = 0; i < rec.regions.size(); ++i) {
+      Box& box = rec.regions[i].box;
+      const auto fault = box_fault(box, rec.image.size());
+      if (!fault) continue;
+      if (o.clip && !fault->inverted) {
+        box = clip(box, rec.image.size());
+        ++report.counts.boxes_clipped;
+        continue;
+      }
+      Error e = make_error("record '" + rec.id + "': box " + to_string(box) + ": " + fault->message +
+                               (fault->inverted ? "" : " (--clip clips it to the image)"),
+                           "regions[" + std::to_string(i) + "].box");
+      e.file = o.dataset.string();
+      e.line = line;
+      report.errors.push_back(std::move(e));
+    }
+    if (!report.errors.empty()) return true;  // nothing will be written: only look for more errors
     const std::int64_t index = next_index[rec.split]++;
     examples.clear();
     bool any_module = false;

@@ -30,6 +30,28 @@ bool inside_image(const Box& box, Size size) {
   return in(box.x1, size.width) && in(box.x2, size.width) && in(box.y1, size.height) && in(box.y2, size.height);
 }
 
+std::optional<BoxFault> box_fault(const Box& box, Size size) {
+  auto num = [](double v) {
+    std::string s;
+    append_json_number(s, v);
+    return s;
+  };
+  if (box.x1 > box.x2) return BoxFault{true, "inverted (x1 " + num(box.x1) + " > x2 " + num(box.x2) + ")"};
+  if (box.y1 > box.y2) return BoxFault{true, "inverted (y1 " + num(box.y1) + " > y2 " + num(box.y2) + ")"};
+  const std::string image = "the " + std::to_string(size.width) + "x" + std::to_string(size.height) + " image";
+  auto out = [&](const char* name, double v, int extent) -> std::optional<BoxFault> {
+    if (v < 0) return BoxFault{false, "reaches outside " + image + " (" + name + " " + num(v) + " < 0)"};
+    if (v > extent)
+      return BoxFault{false, "reaches outside " + image + " (" + name + " " + num(v) + " > " + std::to_string(extent) + ")"};
+    return std::nullopt;
+  };
+  if (auto f = out("x1", box.x1, size.width)) return f;
+  if (auto f = out("y1", box.y1, size.height)) return f;
+  if (auto f = out("x2", box.x2, size.width)) return f;
+  if (auto f = out("y2", box.y2, size.height)) return f;
+  return std::nullopt;
+}
+
 Box rescale(const Box& box, Size from, Size to) {
   const double sx = static_cast<double>(to.width) / from.width;
   const double sy = static_cast<double>(to.height) / from.height;

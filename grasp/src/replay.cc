@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <unordered_map>
 #include <unordered_set>
@@ -193,6 +194,12 @@ Status ReplayOptions::check() const {
   if (!single && episodes.empty()) return make_error("give EPISODES (with --dataset) or --cloud X.pcd --box x1,y1,x2,y2", "episodes");
   if (single && !box) return make_error("--cloud needs --box x1,y1,x2,y2", "--box");
   if (!single && box) return make_error("--box goes with --cloud", "--box");
+  // Only the order can be checked here (the image size comes with the cloud); a box partly
+  // outside the image is clipped by the OG, which reports a box wholly outside as empty_box.
+  if (box)
+    if (auto fault = box_fault(*box, Size{std::numeric_limits<int>::max(), std::numeric_limits<int>::max()});
+        fault && fault->inverted)
+      return make_error(to_string(*box) + ": " + fault->message, "--box");
   if (!single && dataset.empty()) return make_error("EPISODES need --dataset (the IM-Dial file with the records' clouds)", "--dataset");
   if (!(depth_scale > 0)) return make_error("must be > 0", "--depth-scale");
   return og.check();

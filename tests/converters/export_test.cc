@@ -471,27 +471,44 @@ TEST(ExportReader, LineBreaksInTextsAreRepairedAndCounted) {
   EXPECT_TRUE(warned);
 }
 
-// A box reaching outside its image gets the edge bins (the reference would write <bin_1093> for
-// x = 700 on a 640-wide image), and the export says how many it clamped.
-TEST(ExportReader, BoxesOutsideTheImageAreClampedAndReported) {
+// A box reaching outside its image is an error naming the record and field (its bins would be
+// clamped: the reference would write <bin_1093> for x = 700 on a 640-wide image); --clip clips it
+// and counts it; an inverted box is an error even with --clip.
+TEST(ExportReader, BoxesOutsideTheImageAreErrorsOrClippedWhenAsked) {
   TempDir tmp;
   const fs::path dataset = make_dataset(tmp);
   LoadedDataset d = read_imdial_file(dataset);
   ASSERT_TRUE(d.errors.empty());
   Record& rec = d.records.at(0);
-  Region& target = rec.regions.at(static_cast<std::size_t>(rec.target));
+  const std::size_t t = static_cast<std::size_t>(rec.target);
+  Region& target = rec.regions.at(t);
   target.box.x2 = rec.image.width + 60.0;
   ASSERT_TRUE(write_imdial_file(dataset, d.records).ok());
   ExportOptions o = options_for(dataset, tmp / "out");
   ExportReport r = export_dataset(o);
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_EQ(r.errors[0].str(), dataset.string() + ":1: regions[" + std::to_string(t) + "].box: record '" + rec.id +
+                                   "': box " + to_string(target.box) + ": reaches outside the " +
+                                   std::to_string(rec.image.width) + "x" + std::to_string(rec.image.height) +
+                                   " image (x2 " + std::to_string(rec.image.width + 60) + " > " +
+                                   std::to_string(rec.image.width) + ") (--clip clips it to the image)");
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+  o.clip = true;
+  r = export_dataset(o);
   ASSERT_TRUE(r.errors.empty()) << r.errors[0].str();
-  EXPECT_GT(r.counts.boxes_outside_image, 0u);
+  EXPECT_EQ(r.counts.boxes_clipped, 1u);
   bool warned = false;
-  for (const auto& w : r.warnings()) warned |= w.find("quantised boxes reach outside their image") != std::string::npos;
+  for (const auto& w : r.warnings()) warned |= w == "1 region boxes reaching outside their image clipped to it (--clip)";
   EXPECT_TRUE(warned);
   const std::string manifest = slurp(tmp / "out" / "export.json");
-  EXPECT_NE(manifest.find("\"boxes_outside_image\": " + std::to_string(r.counts.boxes_outside_image)), std::string::npos)
-      << manifest;
+  EXPECT_NE(manifest.find("\"boxes_clipped\": 1"), std::string::npos) << manifest;
+  std::swap(target.box.x1, target.box.x2);
+  target.box.x2 = 1;
+  ASSERT_TRUE(write_imdial_file(dataset, d.records).ok());
+  r = export_dataset(o);
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_NE(r.errors[0].str().find("': box " + to_string(target.box) + ": inverted (x1 "), std::string::npos)
+      << r.errors[0].str();
 }
 
 // ------------------------------------------------------------------------------------------------

@@ -77,7 +77,7 @@ TEST(Cli, QuantizeAndDequantizeOneBox) {
   EXPECT_EQ(q.exit_code, 0);
   EXPECT_EQ(q.out, "<bin_16> <bin_42> <bin_500> <bin_997>\n");
   auto f = run_imdial({"quantize", "--size", "640x480", "--mode", "floor", "--format", "json", "10,20,320.5,479"});
-  EXPECT_EQ(f.out, "{\"tokens\":\"<bin_15> <bin_41> <bin_500> <bin_996>\",\"bins\":[15,41,500,996],\"mode\":\"floor\",\"num_bins\":1000,\"clamped\":false}\n");
+  EXPECT_EQ(f.out, "{\"tokens\":\"<bin_15> <bin_41> <bin_500> <bin_996>\",\"bins\":[15,41,500,996],\"mode\":\"floor\",\"num_bins\":1000,\"clipped\":false}\n");
   EXPECT_EQ(f.err, "");
   auto d = run_imdial({"dequantize", "--size", "640x480", "<bin_0> <bin_999> <bin_999> <bin_0>"});
   EXPECT_EQ(d.exit_code, 0);
@@ -87,16 +87,26 @@ TEST(Cli, QuantizeAndDequantizeOneBox) {
   EXPECT_EQ(run_imdial({"dequantize", "--size", "640x480", "<bin_1000> <bin_1> <bin_1> <bin_1>"}).exit_code, 2);
 }
 
-// The quantiser keeps a box's bins in 0..bins-1 (the reference writes x = 700 on a 640-wide image
-// as <bin_1093>), and says so: a warning naming the box, and "clamped" in JSON.
-TEST(Cli, QuantizeReportsABoxOutsideTheImage) {
-  auto q = run_imdial({"quantize", "--size", "640x480", "700,10,20,30"});
-  EXPECT_EQ(q.exit_code, 0);
-  EXPECT_EQ(q.out, "<bin_999> <bin_21> <bin_31> <bin_62>\n");
-  EXPECT_EQ(q.err, "imdial: warning: box 700,10,20,30 reaches outside the 640x480 image; its bins are clamped to 0..999\n");
-  auto j = run_imdial({"quantize", "--size", "640x480", "--format", "json", "-5,10,20,30"});
-  EXPECT_NE(j.out.find("\"clamped\":true"), std::string::npos) << j.out;
+// A box outside the image would get the edge bins (the reference writes x = 700 on a 640-wide
+// image as <bin_1093>), so it is an error naming the box; --clip clips it and says so ("clipped" in
+// JSON). An inverted box is an error even with --clip.
+TEST(Cli, QuantizeRefusesABoxOutsideTheImageOrInverted) {
+  auto q = run_imdial({"quantize", "--size", "640x480", "-5,0,700,480"});
+  EXPECT_EQ(q.exit_code, 2);
+  EXPECT_EQ(q.out, "");
+  EXPECT_EQ(q.err, "imdial: BOX: box -5,0,700,480: reaches outside the 640x480 image (x1 -5 < 0) (--clip clips it to the image)\n");
+  auto inv = run_imdial({"quantize", "--size", "640x480", "--clip", "300,0,200,480"});
+  EXPECT_EQ(inv.exit_code, 2);
+  EXPECT_EQ(inv.out, "");
+  EXPECT_EQ(inv.err, "imdial: BOX: box 300,0,200,480: inverted (x1 300 > x2 200)\n");
+  auto c = run_imdial({"quantize", "--size", "640x480", "--clip", "-5,0,700,480"});
+  EXPECT_EQ(c.exit_code, 0);
+  EXPECT_EQ(c.out, "<bin_0> <bin_0> <bin_999> <bin_999>\n");
+  EXPECT_EQ(c.err, "imdial: warning: box -5,0,700,480 reaches outside the 640x480 image (x1 -5 < 0): clipped to 0,0,640,480 (--clip)\n");
+  auto j = run_imdial({"quantize", "--size", "640x480", "--format", "json", "--clip", "-5,10,20,30"});
+  EXPECT_NE(j.out.find("\"clipped\":true"), std::string::npos) << j.out;
   auto edge = run_imdial({"quantize", "--size", "640x480", "0,0,640,480"});  // the image's own corners are inside
+  EXPECT_EQ(edge.exit_code, 0);
   EXPECT_EQ(edge.err, "");
 }
 

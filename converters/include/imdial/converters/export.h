@@ -59,6 +59,10 @@ struct ExportOptions {
   std::filesystem::path prompts;  // prompt set file (the CLI resolves "reference")
   std::size_t shard_size = 0;     // rows per file; 0 = one file per split and module
   std::size_t image_cache_bytes = std::size_t{256} << 20;
+  // A region box reaching outside its image is an error naming the record and field (its bins
+  // would be clamped, silently moving the box); with `clip` it is clipped to the image and counted.
+  // An inverted box is always an error.
+  bool clip = false;
   Status check() const;
 };
 
@@ -80,7 +84,7 @@ struct ExampleCounts {
   std::size_t over_five_boxes = 0;         // VG targets longer than the 20-token generation limit
   std::size_t rounds_beyond_first = 0;     // --compat reference: rounds 2..N not exported
   std::size_t no_question_region = 0;      // --compat reference: no first candidate to ask about
-  std::size_t boxes_outside_image = 0;     // quantised boxes reaching outside their image (bins clamped)
+  std::size_t boxes_clipped = 0;           // --clip: region boxes reaching outside their image, clipped to it
 };
 
 // One example, in both renderings.

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -47,6 +48,17 @@ Box clip(const Box& box, Size size);
 // Every corner within [0, width] x [0, height]. Quantisation clamps a box that is not to the edge
 // bins (quantize.h); the callers report it.
 bool inside_image(const Box& box, Size size);
+
+// What makes a box unusable as a region of an image of `size`, for the commands that use boxes
+// (export, quantize, replay): "inverted (x1 300 > x2 200)" first, then "reaches outside the
+// 640x480 image (x2 700 > 640)"; nullopt for a good box. Callers name the record and field, and
+// `--clip` (where offered) clips an outside box instead. An inverted box is never clipped: which
+// corner is wrong cannot be known.
+struct BoxFault {
+  bool inverted = false;
+  std::string message;
+};
+std::optional<BoxFault> box_fault(const Box& box, Size size);
 
 // The same box in an image of another size (scale each axis by to / from).
 Box rescale(const Box& box, Size from, Size to);
