@@ -1,5 +1,6 @@
 // imdial replay / replay-bench: the object grasping module on recorded clouds.
 #include <array>
+#include <cstdio>
 #include <iostream>
 
 #include "cli.h"
@@ -69,11 +70,20 @@ int run_replay(int argc, char** argv) {
   }
   auto r = grasp::run_replay(o);
   if (!r) return report_error(r.error());
-  if (o.output.empty())
+  if (o.output.empty()) {
     for (const auto& l : r->lines) std::cout << l << '\n';
-  else
-    std::cerr << "imdial replay: og " << grasp::to_string(o.rule) << ", " << r->episodes << " episodes, " << r->graspable << " graspable, " << r->failed
-              << " with a failure reason -> " << o.output.string() << '\n';
+  } else {
+    // Times are here, not in the output, so GRASPS.jsonl is the same byte for byte on every run.
+    std::string times;
+    if (!r->times_ms.empty()) {
+      char b[64];
+      std::snprintf(b, sizeof b, "; OG time per box: median %.1f ms", grasp::median(r->times_ms));
+      times = b;
+    }
+    std::cerr << "imdial replay: og " << grasp::to_string(o.rule) << ", " << plural(r->episodes, "episode") << ", "
+              << r->graspable << " graspable, " << r->failed << " with a failure reason -> " << o.output.string() << times
+              << '\n';
+  }
   return findings_exit(r->errors);
 }
 

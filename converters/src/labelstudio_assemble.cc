@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/text.h"
 #include "imdial/formats/union_find.h"
 
 namespace imdial::converters::ls {
@@ -67,7 +68,9 @@ PixelRect percent_to_pixels(double x, double y, double w, double h, double rotat
   PixelRect r;
   if (rotation == 0) {
     // Both corners straight from the percent values; a negative size is normalised.
-    double x1 = x * W / 100, x2 = (x + w) * W / 100, y1 = y * H / 100, y2 = (y + h) * H / 100;
+    // Snapped: 83.95833333333334 % of 480 is 403.00000000000006, and the annotator drew 403.
+    double x1 = snap_micro(x * W / 100), x2 = snap_micro((x + w) * W / 100), y1 = snap_micro(y * H / 100),
+           y2 = snap_micro((y + h) * H / 100);
     if (x2 < x1) std::swap(x1, x2);
     if (y2 < y1) std::swap(y1, y2);
     r.box = {x1, y1, x2, y2};
@@ -77,11 +80,12 @@ PixelRect percent_to_pixels(double x, double y, double w, double h, double rotat
     r.h = y2 - y1;
     return r;
   }
-  r.x = x * W / 100;
-  r.y = y * H / 100;
-  r.w = w * W / 100;
-  r.h = h * H / 100;
+  r.x = snap_micro(x * W / 100);
+  r.y = snap_micro(y * H / 100);
+  r.w = snap_micro(w * W / 100);
+  r.h = snap_micro(h * H / 100);
   r.box = enclose_rotated(r.x, r.y, r.w, r.h, rotation);
+  r.box = {snap_micro(r.box.x1), snap_micro(r.box.y1), snap_micro(r.box.x2), snap_micro(r.box.y2)};
   // Normalise a negative size by moving the corner along the rotated axes (same rectangle).
   const double t = rotation * std::numbers::pi / 180.0;
   if (r.w < 0) {

@@ -1,6 +1,7 @@
 #include "imdial/formats/text.h"
 
 #include <charconv>
+#include <cmath>
 
 #include <algorithm>
 #include <vector>
@@ -32,6 +33,17 @@ std::optional<FourNumbers> split_four_numbers(std::string_view text) {
     start = comma + 1;
   }
   return out;
+}
+
+double round_decimals(double v, int decimals) {
+  const double scale = std::pow(10.0, decimals);
+  return std::round(v * scale) / scale;
+}
+
+double snap_micro(double v) {
+  const double n = std::round(v * 1e6);
+  const double snapped = n / 1e6;
+  return std::abs(v - snapped) <= 1e-9 ? snapped : v;
 }
 
 std::string plural(std::size_t n, std::string_view one, std::string_view many) {

@@ -17,6 +17,7 @@
 #include "imdial/formats/imdial_reader.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
+#include "imdial/formats/text.h"
 #include "imdial/grasp/fill.h"
 #include "imdial/grasp/replay.h"
 
@@ -25,11 +26,12 @@ namespace {
 
 void vec(JsonWriter& w, const Eigen::Vector3d& v) {
   w.begin_array();
-  for (int k = 0; k < 3; ++k) w.value(std::round(v[k] * 1e6) / 1e6);
+  for (int k = 0; k < 3; ++k) w.value(round_decimals(v[k], 6));
   w.end_array();
 }
 
-double r3(double v) { return std::round(v * 1000) / 1000; }
+double r3(double v) { return round_decimals(v, 3); }
+double r6(double v) { return round_decimals(v, 6); }
 
 Error at_line(Error e, const std::filesystem::path& file, std::int64_t line) {
   e.file = file.string();
@@ -94,17 +96,16 @@ std::string format_grasp_line(const std::string& id, const Box& box, OgRule rule
   if (r.localised()) {
     vec(w.key("centroid"), r.centroid);
     vec(w.key("grasp_point"), r.grasp_point);
-    w.key("height").value(r3(r.height * 1000) / 1000);
+    w.key("height").value(r6(r.height));
     const GraspPose& g = r.pose;
     w.key("pose").begin_object();
     vec(w.key("position"), g.position);
     vec(w.key("approach"), g.approach);
     vec(w.key("closing"), g.closing);
     w.key("yaw").value(r3(g.yaw)).key("yaw_defined").value(g.yaw_defined).key("axis_ratio").value(r3(g.axis_ratio));
-    w.key("width").value(r3(g.width * 1000) / 1000);
+    w.key("width").value(r6(g.width));
     const auto& q = g.orientation;
-    w.key("quaternion_wxyz").begin_array().value(r3(q.w() * 1000) / 1000).value(r3(q.x() * 1000) / 1000);
-    w.value(r3(q.y() * 1000) / 1000).value(r3(q.z() * 1000) / 1000).end_array();
+    w.key("quaternion_wxyz").begin_array().value(r6(q.w())).value(r6(q.x())).value(r6(q.y())).value(r6(q.z())).end_array();
     w.end_object();
   } else {
     w.key("centroid").null().key("grasp_point").null().key("pose").null();
@@ -116,10 +117,10 @@ std::string format_grasp_line(const std::string& id, const Box& box, OgRule rule
   w.key("clusters").value(static_cast<std::int64_t>(r.clusters));
   if (r.table.normal.norm() > 0) {
     w.key("table").begin_array();
-    for (int k = 0; k < 3; ++k) w.value(std::round(r.table.normal[k] * 1e6) / 1e6);
-    w.value(std::round(r.table.d * 1e6) / 1e6).end_array();
+    for (int k = 0; k < 3; ++k) w.value(r6(r.table.normal[k]));
+    w.value(r6(r.table.d)).end_array();
   }
-  w.key("time_ms").value(r3(r.time_ms));
+  // No time: the output is the same byte for byte on every run (the summary has the times).
   w.end_object();
   return w.take();
 }
@@ -282,6 +283,7 @@ Result<ReplaySummary> run_replay(const ReplayOptions& opt) {
     OgResult r = table ? run_rule(opt.rule, *use, box, *table, opt.og, opt.paper) : run_rule(opt.rule, *use, box, opt.og, opt.paper);
     if (!table && !r.localised() && r.failure == Failure::kNoTable) r.detail = "no table plane in the frame";
     ++sum.episodes;
+    sum.times_ms.push_back(r.time_ms);
     (r.graspable() ? sum.graspable : sum.failed)++;
     sum.lines.push_back(format_grasp_line(id, box, opt.rule, r));
     if (!opt.viz_dir.empty()) {

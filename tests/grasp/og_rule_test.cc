@@ -186,8 +186,11 @@ TEST(Cli, ReplayOgPaperAndFull) {
                                             e.options(OgRule::kPaper).dataset.string(), "--og", "paper", "-o",
                                             (e.dir / "out.jsonl").string()});
   ASSERT_EQ(to_file.exit_code, 0) << to_file.err;
-  EXPECT_EQ(to_file.err, "imdial replay: og paper, 2 episodes, 0 graspable, 2 with a failure reason -> " +
-                             (e.dir / "out.jsonl").string() + "\n");
+  // (and the OG's time, which is not in the output)
+  const std::string summary = "imdial replay: og paper, 2 episodes, 0 graspable, 2 with a failure reason -> " +
+                              (e.dir / "out.jsonl").string() + "; OG time per box: median ";
+  EXPECT_EQ(to_file.err.rfind(summary, 0), 0u) << to_file.err;
+  EXPECT_EQ(to_file.err.substr(to_file.err.size() - 4), " ms\n") << to_file.err;
 }
 
 TEST(Cli, ReplayOgBadValueIsOneLineAndExit2) {

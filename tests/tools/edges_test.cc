@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 
 #include "support/test_support.h"
 
@@ -191,6 +192,48 @@ TEST(RunEdges, RunsThatDifferCanBeEvaluatedTogether) {
                            " and this file (name the runs apart: imdial run --label NAME, or imdial eval --labels A,B)\n");
   const std::string named = run("named.jsonl", {"--lambda", "0.5", "--label", "prograsp-l0.5"});
   EXPECT_EQ(run_imdial({"eval", plain, named, "--dataset", data}).exit_code, 0);
+}
+
+// Float noise in any number of a text: a run of 8 zeros or 8 nines after the decimal point and at
+// least one more digit (403.00000000000006, 0.21341300000000002, 0.23510499999999998).
+bool has_float_noise(const std::string& text) {
+  for (const char* run : {"00000000", "99999999"})
+    for (auto at = text.find(run); at != std::string::npos; at = text.find(run, at + 1)) {
+      auto b = at;
+      while (b > 0 && std::isdigit(static_cast<unsigned char>(text[b - 1]))) --b;
+      const bool after_point = b > 0 && text[b - 1] == '.';
+      auto e = at + 8;
+      while (e < text.size() && text[e] == run[0]) ++e;
+      if (after_point && e < text.size() && std::isdigit(static_cast<unsigned char>(text[e]))) return true;
+    }
+  return false;
+}
+
+TEST(CleanNumbers, IngestAndReplayPrintWhatWasMeantAndReproduceByteForByte) {
+  TempDir dir;
+  const std::string data = (dir / "d.imdial.jsonl").string();
+  ASSERT_EQ(run_imdial({"ingest", "labelstudio", kExport, "-o", data, "--images", (kSample / "images").string()}).exit_code, 0);
+  const std::string records = slurp(data);
+  EXPECT_FALSE(has_float_noise(records)) << "a converted coordinate carries float noise";
+  EXPECT_NE(records.find("[202,226,340,403]"), std::string::npos);  // 83.95833333333334 % of 480 is 403
+  spit(dir / "episodes.jsonl", "{\"id\":\"ls-40\",\"box\":[202,226,340,403]}\n{\"id\":\"ls-41\",\"box\":[170,211,367,349]}\n");
+  auto replay = [&](const std::string& out) {
+    auto r = run_imdial({"replay", (dir / "episodes.jsonl").string(), "--dataset", data, "-o", (dir / out).string()});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return slurp(dir / out);
+  };
+  const std::string a = replay("a.jsonl"), b = replay("b.jsonl");
+  EXPECT_EQ(count_of(a, "\n"), 2u);
+  EXPECT_EQ(a, b) << "replay's output differs run to run";
+  EXPECT_FALSE(has_float_noise(a)) << a;
+  EXPECT_EQ(a.find("time_ms"), std::string::npos);
+}
+
+TEST(CleanNumbers, TheNoiseDetectorSeesNoise) {
+  EXPECT_TRUE(has_float_noise("[1,403.00000000000006]"));
+  EXPECT_TRUE(has_float_noise("0.23510499999999998,"));
+  EXPECT_FALSE(has_float_noise("[10000000000,2.5]"));
+  EXPECT_FALSE(has_float_noise("0.213413"));
 }
 
 }  // namespace

@@ -21,6 +21,15 @@ struct FourNumbers {
 };
 std::optional<FourNumbers> split_four_numbers(std::string_view text);
 
+// `v` rounded to `decimals` places, as the nearest double to that decimal (so it prints as the
+// decimal: 0.213413, never 0.21341300000000002; one division of an exact integer is correctly
+// rounded, where x1000 then /1000 twice is not).
+double round_decimals(double v, int decimals);
+// `v` snapped to the nearest multiple of 1e-6 when it is within 1e-9 of it: a pixel coordinate
+// computed from Label Studio's percentages (403.00000000000006 from 83.95833333333334 % of 480)
+// comes back as what was drawn (403). Farther values are left exact.
+double snap_micro(double v);
+
 // "1 task", "2 tasks", "0 tasks": a count with its noun (`many` when not the noun + "s").
 std::string plural(std::size_t n, std::string_view one, std::string_view many = {});
 

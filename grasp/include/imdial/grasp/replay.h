@@ -57,6 +57,7 @@ struct ReplaySummary {
   std::size_t failed = 0;            // OG ran and reported a failure reason
   std::vector<Error> errors;         // episodes that could not be replayed (bad line, no cloud, ...)
   std::vector<std::string> lines;    // the GRASPS.jsonl lines written
+  std::vector<double> times_ms;      // per episode the OG ran on (not in the lines: they reproduce byte for byte)
 };
 // Reads, replays and writes every episode; bad episodes are reported, not dropped silently.
 Result<ReplaySummary> run_replay(const ReplayOptions& options);
