@@ -27,7 +27,7 @@ echo "tea box" > "$out/unseen-categories.txt"
   --unseen-categories "$out/unseen-categories.txt"
 
 stage "4. training files for VG, Q-gen, A-int (OFA TSV) -> $out/train-files/"
-"$imdial" export all "$out/splits/train.imdial.jsonl" -o "$out/train-files" --format ofa-tsv
+"$imdial" export all "$out/splits/train.imdial.jsonl" -o "$out/train-files" --as ofa-tsv
 
 stage "5. train the baseline modules on train, report val -> $out/baseline.json"
 "$imdial" train-baseline "$out/splits/train.imdial.jsonl" --val "$out/splits/val.imdial.jsonl" \

@@ -198,7 +198,7 @@ void Progress::update(std::size_t done, std::size_t total) {
 namespace imdial::tools {
 
 Result<Size> parse_size(std::string_view text) {
-  auto x = text.find('x');
+  auto x = text.find_first_of("xX");  // 640x480 or 640X480
   Size s;
   if (x != std::string_view::npos) {
     auto a = std::from_chars(text.data(), text.data() + x, s.width);

@@ -4,13 +4,15 @@
 #include "cli.h"
 #include "commands.h"
 #include "imdial/converters/export.h"
+#include "imdial/formats/input_file.h"
 
 namespace imdial::tools {
 
 int run_export(int argc, char** argv) {
   converters::ExportOptions opt;
   std::string module;
-  std::string format, quant, compat;  // parsed when given
+  std::string layout, quant, compat;  // parsed when given
+  std::string format;                 // the report format; ofa-tsv|jsonl: the old spelling of --as
   std::string prompts = "reference";  // resolved in data_dir() below
   std::size_t cache_mb = opt.image_cache_bytes >> 20;
   CommandApp app("export",
@@ -20,8 +22,12 @@ int run_export(int argc, char** argv) {
   app.add_option("dataset", opt.dataset, "IM-Dial file")->required();
   app.add_option("-o,--output", opt.output_dir, "output folder (files appear atomically, when the run succeeded)")
       ->required();
+  app.add_option("--as", layout,
+                 choices_help("the files' layout: ofa-tsv (default: the reference layouts) or jsonl", opt.format,
+                              converters::parse_export_format));
   app.add_option("--format", format,
-                 choices_help("ofa-tsv (default: the reference layouts) or jsonl", opt.format, converters::parse_export_format));
+                 "the report on stdout: text (default) or json (the manifest, export.json); ofa-tsv|jsonl: the old "
+                 "spelling of --as, still taken");
   add_option_with_default(app, "--bins", opt.bins, "number of location bins (default {})");
   app.add_flag("--clip", opt.clip,
                "clip region boxes that reach outside their image to it, and count them (default: such a box is an "
@@ -38,7 +44,21 @@ int run_export(int argc, char** argv) {
   auto modules = converters::parse_export_modules(module);
   if (!modules) return report_error(make_error(modules.error().message, "MODULE"));
   opt.modules = *modules;
-  if (int rc = parse_if_given(app, "--format", format, converters::parse_export_format, opt.format); rc >= 0) return rc;
+  bool json_report = false;
+  if (format == "json" || format == "text") {
+    json_report = format == "json";
+  } else if (!format.empty()) {
+    if (!layout.empty()) return report_error(make_error("give the layout once, with --as", "--format"));
+    if (auto f = converters::parse_export_format(format); !f)
+      return report_error(make_error("'" + format + "': text or json (the files' layout is --as ofa-tsv|jsonl)", "--format"));
+    report_warnings({"--format " + format + " is now --as " + format + " (--format is the report format, as in every command)"});
+    layout = format;
+  }
+  if (!layout.empty()) {
+    auto f = converters::parse_export_format(layout);
+    if (!f) return report_error(make_error(f.error().message, "--as"));
+    opt.format = *f;
+  }
   if (!quant.empty()) {
     auto q = parse_quant_mode(quant);
     if (!q) return report_error(make_error(q.error().message, "--quant"));
@@ -51,6 +71,12 @@ int run_export(int argc, char** argv) {
   converters::ExportReport report = converters::export_dataset(opt);
   if (!report.errors.empty()) return report_errors(report.errors);
   report_warnings(report.warnings());
+  if (json_report) {
+    auto manifest = read_input(opt.output_dir / "export.json", "the export's manifest");
+    if (!manifest) return report_error(manifest.error());
+    std::cout << *manifest;
+    return report.has_omissions() ? exit_code(ExitCode::kFindings) : 0;
+  }
   std::size_t rows = 0;
   for (const auto& file : report.files) {
     std::cout << (opt.output_dir / file.name).string() << "  " << file.rows << " rows\n";

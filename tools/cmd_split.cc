@@ -17,7 +17,7 @@ int run_split(int argc, char** argv) {
                  "pass imdial validate.");
   app.add_option("dataset", opt.input, "IM-Dial file")->required();
   app.add_option("-o,--output", opt.output_dir, "output folder (created)")->required();
-  app.add_option("--seed", opt.seed, "seed of the assignment (a 64-bit unsigned integer)")->required();
+  add_option_with_default(app, "--seed", opt.seed, "seed of the assignment, a 64-bit unsigned integer (default {}; the report names it)");
   add_option_with_default(app, "--val", opt.val, "share of the non-held-out dialogues for val (default {})");
   add_option_with_default(app, "--test-seen", opt.test_seen, "share for test-seen (default {})");
   auto* file = app.add_option("--unseen-categories", opt.unseen_categories_file,

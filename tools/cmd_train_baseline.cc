@@ -32,10 +32,15 @@ int run_train_baseline(int argc, char** argv) {
                  "Learn the built-in baseline VG / Q-gen / A-int (runtime/BASELINE.md) from an IM-Dial train "
                  "split whose regions have categories; --val reports per-module accuracy on another split. "
                  "--write-synthetic DIR instead writes a seeded synthetic train/val pair.");
-  app.add_option("train", o.train, "IM-Dial train split");
-  app.add_option("-o,--output", o.output, "model file (JSON)");
-  app.add_option("--val", o.val, "IM-Dial split to report accuracy on");
-  app.add_option("--write-synthetic", synthetic, "write DIR/train.imdial.jsonl, DIR/val.imdial.jsonl and DIR/images/");
+  CLI::Option* train = app.add_option("train", o.train, "IM-Dial train split");
+  CLI::Option* output = app.add_option("-o,--output", o.output, "model file (JSON)");
+  CLI::Option* val = app.add_option("--val", o.val, "IM-Dial split to report accuracy on");
+  // Training options with --write-synthetic would be ignored: refused instead.
+  app.add_option("--write-synthetic", synthetic, "write DIR/train.imdial.jsonl, DIR/val.imdial.jsonl and DIR/images/ "
+                                                  "(instead of training: not with TRAIN, -o or --val)")
+      ->excludes(train)
+      ->excludes(output)
+      ->excludes(val);
   add_option_with_default(app, "--seed", seed, "--write-synthetic: seed (default {})");
   add_option_with_default(app, "--train-count", n_train, "--write-synthetic: train records (default {})");
   add_option_with_default(app, "--val-count", n_val, "--write-synthetic: val records (default {})");

@@ -41,7 +41,7 @@ TEST(ExportCli, CompatReferenceWritesTheGoldenFiles) {
 TEST(ExportCli, DefaultModeWarnsAboutRepairs) {
   TempDir tmp;
   const fs::path ds = val_dataset(tmp);
-  auto r = run_imdial({"export", "vg", ds.string(), "-o", (tmp / "out").string(), "--format", "jsonl", "--quant",
+  auto r = run_imdial({"export", "vg", ds.string(), "-o", (tmp / "out").string(), "--as", "jsonl", "--quant",
                        "floor"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("imdial: warning: 1 tabs or line breaks"), std::string::npos) << r.err;

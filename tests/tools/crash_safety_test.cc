@@ -174,11 +174,11 @@ class CrashSafety : public ::testing::Test {
 TEST_F(CrashSafety, ExportKilledLeavesOldOrCompleteFiles) {
   const std::string big = (dir / "big.imdial.jsonl").string(), small = (dir / "small.imdial.jsonl").string();
   const fs::path out = dir / "export";
-  auto old = complete({"export", "all", small, "-o", "OUT", "--format", "ofa-tsv"}, dir / "export-old");
-  auto fresh = complete({"export", "all", big, "-o", "OUT", "--format", "ofa-tsv"}, dir / "export-new");
+  auto old = complete({"export", "all", small, "-o", "OUT", "--as", "ofa-tsv"}, dir / "export-old");
+  auto fresh = complete({"export", "all", big, "-o", "OUT", "--as", "ofa-tsv"}, dir / "export-new");
   ASSERT_EQ(old.size(), fresh.size());
   ASSERT_GE(fresh.size(), 3u);
-  const std::vector<std::string> args = {"export", "all", big, "-o", out.string(), "--format", "ofa-tsv"};
+  const std::vector<std::string> args = {"export", "all", big, "-o", out.string(), "--as", "ofa-tsv"};
   const double d = seconds_of(args);
   check_kills("export (over old files)", args, out, old, fresh, d, 8, 1);
   check_kills("export (no files yet)", args, out, {}, fresh, d, 4, 2);

@@ -229,6 +229,40 @@ TEST(CleanNumbers, IngestAndReplayPrintWhatWasMeantAndReproduceByteForByte) {
   EXPECT_EQ(a.find("time_ms"), std::string::npos);
 }
 
+TEST(OptionVocabulary, ExportTakesAsForTheLayoutAndFormatForTheReport) {
+  TempDir dir;
+  const std::string data = (dir / "d.imdial.jsonl").string();
+  ASSERT_EQ(run_imdial({"ingest", "labelstudio", kExport, "-o", data, "--images", (kSample / "images").string()}).exit_code, 0);
+  auto as = run_imdial({"export", "vg", data, "-o", (dir / "as").string(), "--as", "jsonl"});
+  EXPECT_EQ(as.exit_code, 0) << as.err;
+  EXPECT_EQ(as.err, "");
+  EXPECT_TRUE(fs::exists(dir / "as" / "unassigned_vg.jsonl")) << as.out;
+  auto old = run_imdial({"export", "vg", data, "-o", (dir / "old").string(), "--format", "jsonl"});
+  EXPECT_EQ(old.exit_code, 0) << old.err;
+  EXPECT_EQ(old.err, "imdial: warning: --format jsonl is now --as jsonl (--format is the report format, as in every command)\n");
+  EXPECT_TRUE(slurp(dir / "old" / "unassigned_vg.jsonl") == slurp(dir / "as" / "unassigned_vg.jsonl"));
+  auto json = run_imdial({"export", "vg", data, "-o", (dir / "json").string(), "--as", "jsonl", "--format", "json"});
+  EXPECT_EQ(json.exit_code, 0) << json.err;
+  EXPECT_TRUE(json.out == slurp(dir / "json" / "export.json"));
+  EXPECT_EQ(json.out.rfind("{", 0), 0u);
+  auto bad = run_imdial({"export", "vg", data, "-o", (dir / "bad").string(), "--format", "yaml"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.err, "imdial: --format: 'yaml': text or json (the files' layout is --as ofa-tsv|jsonl)\n");
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
+TEST(OptionVocabulary, SizesInEitherCaseAndNoIgnoredOptions) {
+  auto upper = run_imdial({"quantize", "--size", "640X480", "10,20,320.5,479"});
+  EXPECT_EQ(upper.exit_code, 0) << upper.err;
+  EXPECT_EQ(upper.out, "<bin_16> <bin_42> <bin_500> <bin_997>\n");
+  TempDir dir;
+  auto ignored = run_imdial({"train-baseline", "--write-synthetic", (dir / "syn").string(), "-o", (dir / "m.json").string()});
+  EXPECT_EQ(ignored.exit_code, 2);
+  EXPECT_EQ(ignored.err, "imdial train-baseline: error: --output excludes --write-synthetic (see --help)\n");
+  EXPECT_FALSE(fs::exists(dir / "syn"));
+  EXPECT_FALSE(fs::exists(dir / "m.json"));
+}
+
 TEST(CleanNumbers, TheNoiseDetectorSeesNoise) {
   EXPECT_TRUE(has_float_noise("[1,403.00000000000006]"));
   EXPECT_TRUE(has_float_noise("0.23510499999999998,"));

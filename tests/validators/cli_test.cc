@@ -125,8 +125,13 @@ TEST_F(ValidateCli, SplitThenValidateTheSplits) {
   EXPECT_EQ(v.exit_code, 0) << v.out;
   EXPECT_NE(v.out.find("40 records in 2 files"), std::string::npos) << v.out;
 
-  auto usage = run_imdial({"split", input, "-o", (tmp_ / "c").string()});  // --seed is required
-  EXPECT_EQ(usage.exit_code, 2);
+  // Without --seed: the default seed, named in the report, and the same files as --seed 0.
+  auto unseeded = run_imdial({"split", input, "-o", (tmp_ / "c").string()});
+  EXPECT_EQ(unseeded.exit_code, 0) << unseeded.err;
+  EXPECT_NE(unseeded.out.find("seed: 0 (the same input and seed give the same files)\n"), std::string::npos) << unseeded.out;
+  auto zero = run_imdial({"split", input, "-o", (tmp_ / "z").string(), "--seed", "0"});
+  EXPECT_EQ(zero.exit_code, 0) << zero.err;
+  EXPECT_EQ(imdial::testing::slurp(tmp_ / "c" / "train.imdial.jsonl"), imdial::testing::slurp(tmp_ / "z" / "train.imdial.jsonl"));
   auto both = run_imdial({"split", input, "-o", (tmp_ / "c").string(), "--seed", "1", "--unseen-fraction", "0.2",
                           "--unseen-categories", input});
   EXPECT_EQ(both.exit_code, 2);

@@ -209,6 +209,7 @@ Result<SplitReport> split_dataset(const SplitOptions& o) {
     for (std::size_t i : g.records) assigned[i] = g.split;
   const std::array<Split, 5> all = {Split::kTrain, Split::kVal, Split::kTestSeen, Split::kTestUnseen, Split::kTestCluttered};
   SplitReport rep;
+  rep.seed = o.seed;
   rep.unseen_categories.assign(unseen.begin(), unseen.end());
   Dataset out;
   std::vector<std::vector<Record>> files;
@@ -314,6 +315,7 @@ std::string format_split_text(const SplitReport& rep) {
     out += '\n';
   }
   if (!rep.warnings.empty()) out += std::to_string(rep.warnings.size()) + " warnings (imdial validate shows them)\n";
+  out += "seed: " + std::to_string(rep.seed) + " (the same input and seed give the same files)\n";
   out += "manifest: " + rep.manifest.string() + '\n';
   return out;
 }

@@ -48,6 +48,7 @@ struct SplitReport {
   std::vector<SplitPart> parts;  // non-empty splits, in Split order
   std::vector<std::string> unseen_categories;
   std::filesystem::path manifest;
+  std::uint64_t seed = 0;         // the seed used (the command's default when none was given)
   std::vector<Finding> findings;  // why nothing was written (error findings of the outputs)
   std::vector<Finding> warnings;  // warning findings of the outputs (files were written)
   bool written() const { return findings.empty(); }
