@@ -5,6 +5,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "imdial/converters/labelstudio.h"
+#include "imdial/formats/atomic_file.h"
 #include "imdial/formats/input_file.h"
 #include "imdial/formats/text.h"
 
@@ -24,6 +25,11 @@ int run_labelstudio(int argc, char** argv) {
   bx->add_option("export", boxes.input, "the JSON or JSON_MIN export")->required();
   bx->add_flag("--predictions", boxes.include_predictions, "include predictions");
   bx->add_flag("--include-cancelled", boxes.include_cancelled, "include cancelled annotations (was_cancelled)");
+  std::string boxes_size;
+  std::filesystem::path boxes_output;
+  bx->add_option("--size", boxes_size, "image size WIDTHxHEIGHT of rectangles without original_width/height");
+  bx->add_option("-o,--output", boxes_output, "write the JSON lines here (atomically, only when there are no errors; "
+                                              "default: stdout)");
 
   converters::TasksOptions tasks;
   CLI::App* tk = app.add_subcommand("tasks", "an IM-Dial dataset -> a Label Studio import file (dialogues as predictions)");
@@ -43,16 +49,35 @@ int run_labelstudio(int argc, char** argv) {
     return 0;
   }
   if (bx->parsed()) {
+    if (!boxes_size.empty()) {
+      auto s = parse_size(boxes_size);
+      if (!s) return report_error(s.error());
+      boxes.size = *s;
+    }
+    AtomicFile file;
+    if (!boxes_output.empty())
+      if (auto s = file.open(boxes_output); !s) return report_error(s.error());
+    std::ostream& out = boxes_output.empty() ? std::cout : file.stream();
     auto report = converters::labelstudio_boxes_lines(
-        boxes, [](std::string_view lines) { std::cout.write(lines.data(), static_cast<std::streamsize>(lines.size())); });
-    std::cout.flush();
+        boxes, [&out](std::string_view lines) { out.write(lines.data(), static_cast<std::streamsize>(lines.size())); });
+    out.flush();
     // Nothing was read (no such file, not an export): the cause alone, no summary.
     if (report.tasks == 0 && !report.errors.empty()) return report_errors(report.errors);
     std::string other;
     for (const auto& [type, n] : report.other_regions) other += ", " + std::to_string(n) + " " + type + " (not rectangles)";
+    if (report.without_size)
+      other += ", " + plural(report.without_size, "rectangle") + " without original_width/height not listed (give --size WxH)";
+    if (!report.errors.empty()) {
+      report_errors_summarised(report.errors);
+      std::cerr << "imdial: labelstudio boxes: " << plural(report.tasks, "task") << ", " << plural(report.rects, "rectangle")
+                << other << "; " << plural(report.errors.size(), "error") << (boxes_output.empty() ? "" : ", nothing written")
+                << '\n';
+      return exit_code(ExitCode::kInput);
+    }
+    if (!boxes_output.empty())
+      if (auto s = file.commit(); !s) return report_error(s.error());
     std::cerr << "imdial: labelstudio boxes: " << plural(report.tasks, "task") << ", " << plural(report.rects, "rectangle")
               << other << '\n';
-    if (!report.errors.empty()) return report_errors(report.errors);
     return 0;
   }
   auto report = converters::labelstudio_tasks(tasks);

@@ -3,6 +3,8 @@
 // pixels, labelstudio_assemble.h). Chunks of tasks are read on worker threads and listed in file
 // order.
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -23,18 +25,43 @@ struct BoxesBatch {
   std::string lines;       // the rectangles formatted, when the caller takes lines
   std::size_t listed = 0;  // rectangles
   std::size_t tasks = 0;
+  std::size_t no_size = 0;
   std::map<std::string, std::size_t> other_regions;
   std::optional<Error> error;  // the listing stops here
+  std::vector<Error> rejected;  // regions with impossible values: not listed, the listing goes on
 };
+
+// Impossible values of one rectangle: a size that is no image, a corner beyond the image (in
+// percent, with the ingest's tolerance). The message names the field; nullopt when it is usable.
+std::optional<Error> impossible(const ls::Item& it, Size size) {
+  if (size.width <= 0 || size.height <= 0)
+    return make_error(std::to_string(size.width) + "x" + std::to_string(size.height) + " is not an image size",
+                      "original_width/original_height");
+  constexpr double kEps = 0.01;
+  auto in = [](double v) { return std::isfinite(v) && v >= -kEps && v <= 100 + kEps; };
+  auto bad = [](const char* field, double v) {
+    std::string n;
+    append_json_number(n, v);
+    return make_error(n + " outside [0, 100] percent", field);
+  };
+  if (!in(it.x)) return bad("x", it.x);
+  if (!in(it.y)) return bad("y", it.y);
+  if (!(std::isfinite(it.w) && std::abs(it.w) <= 100 + kEps)) return bad("width", it.w);
+  if (!(std::isfinite(it.h) && std::abs(it.h) <= 100 + kEps)) return bad("height", it.h);
+  if (it.rotation == 0 && !in(it.x + it.w)) return bad("x + width", it.x + it.w);
+  if (it.rotation == 0 && !in(it.y + it.h)) return bad("y + height", it.y + it.h);
+  return std::nullopt;
+}
 
 // One per worker thread.
 class RectangleLister {
  public:
-  RectangleLister(const BoxesOptions& options, std::string file) : opt_(options), reader_(std::move(file)) {}
+  RectangleLister(const BoxesOptions& options, std::string file) : opt_(options), file_(file), reader_(std::move(file)) {}
 
   // False on an error (in out.error).
   bool task(element root, const ls::TaskText& text, BoxesBatch& out) {
     ++out.tasks;
+    offset_ = static_cast<std::int64_t>(text.offset);
     ls::ExportTask task;
     if (auto s = reader_.task(root, text, task); !s) {
       out.error = s.error();
@@ -77,6 +104,7 @@ class RectangleLister {
       LabelStudioRect rect;
       bool has_geometry = false;
       bool no_size = false;
+      bool rejected = false;
     };
     std::vector<Pending> regions;
     for (const ls::Item& it : items_) {
@@ -95,12 +123,21 @@ class RectangleLister {
       for (const auto& l : it.labels)  // JSON_MIN lists a box's labels as they are
         if (task.json_min || std::find(labels.begin(), labels.end(), l) == labels.end()) labels.push_back(l);
       if (p->has_geometry || !it.has_geometry) continue;
-      if (!it.size) {  // no pixel size (results created through the API): counted, not printed
+      const std::optional<Size> size = it.size ? it.size : opt_.size;
+      if (!size) {  // no pixel size (results created through the API): counted, not printed
         p->no_size = true;
         continue;
       }
-      const ls::PixelRect px = ls::percent_to_pixels(it.x, it.y, it.w, it.h, it.rotation, *it.size);
-      p->rect.image = *it.size;
+      if (auto e = impossible(it, *size)) {
+        e->field = where + ": region " + (it.anonymous ? "#" + std::to_string(it.index) : it.region) + ": " + e->field;
+        e->file = file_;
+        e->offset = offset_;
+        out.rejected.push_back(std::move(*e));
+        p->rejected = true;
+        continue;
+      }
+      const ls::PixelRect px = ls::percent_to_pixels(it.x, it.y, it.w, it.h, it.rotation, *size);
+      p->rect.image = *size;
       p->rect.x = px.x;
       p->rect.y = px.y;
       p->rect.width = px.w;
@@ -111,7 +148,7 @@ class RectangleLister {
     }
     for (Pending& p : regions) {
       if (!p.has_geometry) {
-        if (p.no_size) ++out.other_regions["rectangle without original_width/height"];
+        if (p.no_size && !p.rejected) ++out.no_size;
         continue;
       }
       out.rects.push_back(std::move(p.rect));
@@ -120,6 +157,8 @@ class RectangleLister {
   }
 
   const BoxesOptions& opt_;
+  std::string file_;
+  std::int64_t offset_ = 0;  // of the task being listed
   ls::LabelStudioReader reader_;
   std::vector<ls::Item> items_;
 };
@@ -179,7 +218,9 @@ BoxesReport run_boxes(const std::function<Status(const ls::TaskChunkFn&)>& sourc
       for (const LabelStudioRect& r : b.rects) (*sink.each)(r);
     report.rects += b.listed;
     report.tasks += b.tasks;
+    report.without_size += b.no_size;
     for (const auto& [type, n] : b.other_regions) report.other_regions[type] += n;
+    std::move(b.rejected.begin(), b.rejected.end(), std::back_inserter(report.errors));
     if (b.error) {
       report.errors.push_back(std::move(*b.error));
       stopped = true;

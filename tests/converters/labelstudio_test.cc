@@ -747,7 +747,7 @@ TEST(LabelStudioBoxes, PolygonsAreCountedNotPrinted) {
 TEST(LabelStudioBoxes, OurFixturesJsonMinAndPredictions) {
   BoxesReport rep;
   auto full = boxes_of(kData / "imdial-export.json", false, &rep);
-  EXPECT_EQ(rep.other_regions.at("rectangle without original_width/height"), 3u);  // task 20
+  EXPECT_EQ(rep.without_size, 3u);  // task 20
   auto with_pred = boxes_of(kData / "imdial-export.json", true);
   EXPECT_EQ(with_pred.size(), full.size() + 1);
   auto min = boxes_of(kData / "imdial-export.min.json");

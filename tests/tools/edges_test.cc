@@ -263,6 +263,42 @@ TEST(OptionVocabulary, SizesInEitherCaseAndNoIgnoredOptions) {
   EXPECT_FALSE(fs::exists(dir / "m.json"));
 }
 
+// One task, two rectangles: a good one and one at x = 5000 % (a box at 32,000 px); and a
+// rectangle made through the API, without original_width/height. (A size of 0 is the reader's
+// error, which stops the listing: labelstudio_test.cc.)
+const char* kBoxesExport = R"([{"id": 7, "data": {"image": "/data/upload/1/a.png"}, "annotations": [{"id": 70, "result": [
+ {"id": "good", "type": "rectanglelabels", "from_name": "box", "to_name": "img", "original_width": 640,
+  "original_height": 480, "value": {"x": 10, "y": 10, "width": 20, "height": 20, "rotation": 0, "rectanglelabels": ["cup"]}},
+ {"id": "far", "type": "rectanglelabels", "from_name": "box", "to_name": "img", "original_width": 640,
+  "original_height": 480, "value": {"x": 5000, "y": 10, "width": 20, "height": 20, "rotation": 0, "rectanglelabels": ["cup"]}}
+]}]}, {"id": 8, "data": {"image": "/data/upload/1/b.png"}, "annotations": [{"id": 80, "result": [
+ {"id": "api", "type": "rectanglelabels", "from_name": "box", "to_name": "img",
+  "value": {"x": 50, "y": 50, "width": 10, "height": 10, "rotation": 0, "rectanglelabels": ["cup"]}}]}]}])";
+
+TEST(LabelStudioBoxes, ImpossibleValuesAreErrorsPerRegionAndOutputIsAtomic) {
+  TempDir dir;
+  spit(dir / "export.json", kBoxesExport);
+  spit(dir / "old.jsonl", "old\n");
+  auto r = run_imdial({"labelstudio", "boxes", (dir / "export.json").string(), "-o", (dir / "old.jsonl").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  const auto lines = lines_of(r.err);
+  ASSERT_EQ(lines.size(), 2u) << r.err;
+  EXPECT_EQ(lines[0], "imdial: " + (dir / "export.json").string() + ":@1: task 7: annotation 70: region far: x: 5000 "
+                      "outside [0, 100] percent");
+  EXPECT_EQ(lines[1], "imdial: labelstudio boxes: 2 tasks, 1 rectangle, 1 rectangle without original_width/height not "
+                      "listed (give --size WxH); 1 error, nothing written");
+  EXPECT_EQ(slurp(dir / "old.jsonl"), "old\n");
+  // With the region fixed, --size gives the API's rectangle its image.
+  std::string fixed = kBoxesExport;
+  fixed.replace(fixed.find("\"x\": 5000"), 9, "\"x\": 50");
+  spit(dir / "fixed.json", fixed);
+  auto ok = run_imdial({"labelstudio", "boxes", (dir / "fixed.json").string(), "-o", (dir / "boxes.jsonl").string(),
+                        "--size", "640x480"});
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(ok.err, "imdial: labelstudio boxes: 2 tasks, 3 rectangles\n");
+  EXPECT_EQ(count_of(slurp(dir / "boxes.jsonl"), "\n"), 3u);
+}
+
 TEST(CleanNumbers, TheNoiseDetectorSeesNoise) {
   EXPECT_TRUE(has_float_noise("[1,403.00000000000006]"));
   EXPECT_TRUE(has_float_noise("0.23510499999999998,"));

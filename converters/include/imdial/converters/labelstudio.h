@@ -181,6 +181,9 @@ struct BoxesOptions {
   bool include_predictions = false;
   // Cancelled annotations (was_cancelled) are skipped, as the ingest skips them; true lists them too.
   bool include_cancelled = false;
+  // The image size of rectangles whose result has no original_width/height (results made through
+  // the API); without it they are counted and not listed.
+  std::optional<Size> size;
   // Worker threads reading the export (0 = the hardware's, at most 8); the listing is the same.
   unsigned threads = 0;
   Status check() const;
@@ -189,7 +192,10 @@ struct BoxesOptions {
 struct BoxesReport {
   std::size_t tasks = 0;
   std::size_t rects = 0;
+  std::size_t without_size = 0;  // rectangles without original_width/height (and no BoxesOptions::size)
   std::map<std::string, std::size_t> other_regions;  // non-rectangle results by type
+  // Regions with impossible values (a size that is no image, a corner beyond it), one each with
+  // task, annotation and region ids, the listing going on; then the error that stopped it, if any.
   std::vector<Error> errors;
 };
 
