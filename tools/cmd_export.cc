@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "imdial/converters/export.h"
 #include "imdial/formats/input_file.h"
+#include "imdial/formats/text.h"
 
 namespace imdial::tools {
 
@@ -79,11 +80,11 @@ int run_export(int argc, char** argv) {
   }
   std::size_t rows = 0;
   for (const auto& file : report.files) {
-    std::cout << (opt.output_dir / file.name).string() << "  " << file.rows << " rows\n";
+    std::cout << (opt.output_dir / file.name).string() << "  " << plural(file.rows, "row") << "\n";
     rows += file.rows;
   }
-  std::cout << "wrote " << rows << " rows from " << report.records << " records in " << report.files.size()
-            << " files (" << converters::to_string(opt.format) << "); images read " << report.image_reads
+  std::cout << "wrote " << plural(rows, "row") << " from " << plural(report.records, "record") << " in "
+            << plural(report.files.size(), "file") << " (" << converters::to_string(opt.format) << "); images read " << report.image_reads
             << ", from cache " << report.image_cache_hits << "\n";
   return report.has_omissions() ? exit_code(ExitCode::kFindings) : 0;
 }

@@ -71,7 +71,7 @@ int run_ingest(int argc, char** argv) {
   if (format == OutputFormat::kJson) {
     std::cout << report.to_json() << '\n';
   } else {
-    std::cout << "wrote " << report.records << " records to " << opt.output.string() << '\n';
+    std::cout << "wrote " << plural(report.records, "record") << " to " << opt.output.string() << '\n';
   }
   if (strict && !report.skipped.empty()) return exit_code(ExitCode::kFindings);
   return 0;

@@ -7,6 +7,7 @@
 #include "imdial/converters/labelstudio.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/input_file.h"
+#include "imdial/formats/json.h"
 #include "imdial/formats/text.h"
 
 namespace imdial::tools {
@@ -30,6 +31,8 @@ int run_labelstudio(int argc, char** argv) {
   bx->add_option("--size", boxes_size, "image size WIDTHxHEIGHT of rectangles without original_width/height");
   bx->add_option("-o,--output", boxes_output, "write the JSON lines here (atomically, only when there are no errors; "
                                               "default: stdout)");
+  OutputFormat boxes_format = OutputFormat::kText;
+  add_format_option(*bx, boxes_format);
 
   converters::TasksOptions tasks;
   CLI::App* tk = app.add_subcommand("tasks", "an IM-Dial dataset -> a Label Studio import file (dialogues as predictions)");
@@ -49,6 +52,8 @@ int run_labelstudio(int argc, char** argv) {
     return 0;
   }
   if (bx->parsed()) {
+    if (boxes_format == OutputFormat::kJson && boxes_output.empty())
+      return report_error(make_error("the JSON summary needs -o FILE (stdout holds the rectangles)", "--format"));
     if (!boxes_size.empty()) {
       auto s = parse_size(boxes_size);
       if (!s) return report_error(s.error());
@@ -76,6 +81,16 @@ int run_labelstudio(int argc, char** argv) {
     }
     if (!boxes_output.empty())
       if (auto s = file.commit(); !s) return report_error(s.error());
+    if (boxes_format == OutputFormat::kJson) {
+      JsonWriter w;
+      w.begin_object().key("tasks").value(static_cast<std::int64_t>(report.tasks));
+      w.key("rectangles").value(static_cast<std::int64_t>(report.rects));
+      w.key("without_size").value(static_cast<std::int64_t>(report.without_size)).key("other_regions").begin_object();
+      for (const auto& [type, n] : report.other_regions) w.key(type).value(static_cast<std::int64_t>(n));
+      w.end_object().key("output").value(boxes_output.string()).end_object();
+      std::cout << w.str() << '\n';
+      return 0;
+    }
     std::cerr << "imdial: labelstudio boxes: " << plural(report.tasks, "task") << ", " << plural(report.rects, "rectangle")
               << other << '\n';
     return 0;
@@ -83,7 +98,7 @@ int run_labelstudio(int argc, char** argv) {
   auto report = converters::labelstudio_tasks(tasks);
   report_warnings(report.warnings);
   if (!report.errors.empty()) return report_errors(report.errors);
-  std::cout << "wrote " << report.tasks << " tasks to " << tasks.output.string() << '\n';
+  std::cout << "wrote " << plural(report.tasks, "task") << " to " << tasks.output.string() << '\n';
   return 0;
 }
 

@@ -66,7 +66,7 @@ int dataset_mode(const QuantArgs& a, const std::function<Status(Record&)>& fn) {
     w.begin_object().key("records").value(static_cast<std::int64_t>(n)).key("output").value(a.output.string()).end_object();
     std::cout << w.str() << '\n';
   } else {
-    std::cout << "wrote " << n << " records to " << a.output.string() << '\n';
+    std::cout << "wrote " << plural(n, "record") << " to " << a.output.string() << '\n';
   }
   return 0;
 }

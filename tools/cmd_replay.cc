@@ -55,7 +55,10 @@ int run_replay(int argc, char** argv) {
                               grasp::to_string(o.rule)));
   bool no_cluster = false;
   add_og_options(app, o.og, no_cluster);
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
+  if (app.format() == OutputFormat::kJson && o.output.empty())
+    return report_error(make_error("the JSON summary needs -o GRASPS.jsonl (stdout holds the grasp lines)", "--format"));
   o.og.cluster = !no_cluster;
   if (int rc = parse_if_given(app, "--og", rule, grasp::parse_og_rule, o.rule); rc >= 0) return rc;
   if (!box.empty()) {
@@ -72,6 +75,16 @@ int run_replay(int argc, char** argv) {
   if (!r) return report_error(r.error());
   if (o.output.empty()) {
     for (const auto& l : r->lines) std::cout << l << '\n';
+  } else if (app.format() == OutputFormat::kJson) {
+    JsonWriter w;
+    w.begin_object().key("og").value(grasp::to_string(o.rule)).key("episodes").value(static_cast<std::int64_t>(r->episodes));
+    w.key("graspable").value(static_cast<std::int64_t>(r->graspable)).key("failed").value(static_cast<std::int64_t>(r->failed));
+    w.key("errors").value(static_cast<std::int64_t>(r->errors.size())).key("output").value(o.output.string());
+    w.key("median_og_ms");
+    if (r->times_ms.empty()) w.null();
+    else w.value(grasp::median(r->times_ms));
+    w.end_object();
+    std::cout << w.str() << '\n';
   } else {
     // Times are here, not in the output, so GRASPS.jsonl is the same byte for byte on every run.
     std::string times;

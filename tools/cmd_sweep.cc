@@ -4,8 +4,10 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "runtime_options.h"
+#include "imdial/formats/json.h"
+#include "imdial/formats/text.h"
 #include "imdial/runtime/sweep.h"
+#include "runtime_options.h"
 
 namespace imdial::tools {
 
@@ -28,6 +30,7 @@ int run_sweep(int argc, char** argv) {
   add_option_with_default(app, "--seed", o.dialogue.seed, "seed (default {})");
   add_timeout_option(app, o.timeout_seconds);
   app.add_option("-o,--output", o.output_dir, "output folder")->required();
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   auto l = runtime::parse_grid(lambdas);
   if (!l) return report_error(l.error());
@@ -41,7 +44,15 @@ int run_sweep(int argc, char** argv) {
   if (int rc = apply_dialogue_flags(app, flags, o.dialogue); rc >= 0) return rc;
   auto rows = runtime::sweep(o);
   if (!rows) return report_error(rows.error());
-  std::cout << "ran " << rows->size() << " grid points; wrote " << (o.output_dir / "sweep.csv").string() << " and "
+  if (app.format() == OutputFormat::kJson) {
+    JsonWriter w;
+    w.begin_object().key("grid_points").value(static_cast<std::int64_t>(rows->size()));
+    w.key("csv").value((o.output_dir / "sweep.csv").string()).key("png").value((o.output_dir / "sweep.png").string());
+    w.end_object();
+    std::cout << w.str() << '\n';
+    return 0;
+  }
+  std::cout << "ran " << plural(rows->size(), "grid point") << "; wrote " << (o.output_dir / "sweep.csv").string() << " and "
             << (o.output_dir / "sweep.png").string() << '\n';
   return 0;
 }

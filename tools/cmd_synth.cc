@@ -3,6 +3,8 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "imdial/formats/json.h"
+#include "imdial/formats/text.h"
 #include "imdial/grasp/synth.h"
 
 namespace imdial::tools {
@@ -29,6 +31,7 @@ int run_synth(int argc, char** argv) {
   add_option_with_default(app, "--holes", noise.hole_patches, "random rectangular holes (default {})");
   add_option_with_default(app, "--seed", noise.seed, "random seed (default {})");
   app.add_flag("--exact", exact, "no noise, no holes");
+  app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   grasp::SynthScene scene;
   if (meshes.empty()) {
@@ -58,8 +61,21 @@ int run_synth(int argc, char** argv) {
   scene.noise.enabled = !exact;
   const auto rendered = grasp::render_scene(scene);
   if (auto s = grasp::write_scene(rendered, scene.camera, out); !s) return report_error(s.error());
-  std::cout << "wrote " << (out / "scene.pcd").string() << ", color.png, depth.png, truth.json (" << rendered.objects.size()
-            << " objects)\n";
+  if (app.format() == OutputFormat::kJson) {
+    JsonWriter w;
+    w.begin_object().key("output").value(out.string()).key("files").begin_array();
+    for (const char* f : {"scene.pcd", "color.png", "depth.png", "truth.json"}) w.value(f);
+    w.end_array().key("objects").begin_array();
+    for (const auto& o : rendered.objects) {
+      w.begin_object().key("name").value(o.name).key("label").value(static_cast<std::int64_t>(o.label)).key("box").value(o.box);
+      w.key("centre").begin_array().value(o.centre.x()).value(o.centre.y()).value(o.centre.z()).end_array().end_object();
+    }
+    w.end_array().end_object();
+    std::cout << w.str() << '\n';
+    return 0;
+  }
+  std::cout << "wrote " << (out / "scene.pcd").string() << ", color.png, depth.png, truth.json ("
+            << plural(rendered.objects.size(), "object") << ")\n";
   for (const auto& o : rendered.objects)
     std::cout << "  " << o.name << " label " << o.label << " box " << to_string(o.box) << " centre " << o.centre.transpose() << "\n";
   return 0;

@@ -4,13 +4,14 @@
 #include "cli.h"
 #include "commands.h"
 #include "imdial/formats/json.h"
+#include "imdial/formats/text.h"
 #include "imdial/runtime/baseline.h"
 
 namespace imdial::tools {
 
 namespace {
 void print_accuracy(const char* name, const runtime::BaselineAccuracy& a) {
-  std::cout << name << ": " << a.records << " records, " << a.rounds << " rounds: VG top-1 " << a.vg_top1
+  std::cout << name << ": " << plural(a.records, "record") << ", " << plural(a.rounds, "round") << ": VG top-1 " << a.vg_top1
             << ", VG recall " << a.vg_recall << ", VG top-1 with the recorded dialogue " << a.vg_top1_gdh
             << ", Q-gen exact " << a.qgen_exact << ", A-int polarity " << a.aint_polarity << ", A-int top-1 "
             << a.aint_top1 << '\n';
@@ -67,7 +68,7 @@ int run_train_baseline(int argc, char** argv) {
     w.end_object();
     std::cout << w.str() << '\n';
   } else {
-    std::cout << "learned from " << r->report.records << " records (" << r->report.rounds << " rounds, "
+    std::cout << "learned from " << plural(r->report.records, "record") << " (" << plural(r->report.rounds, "round") << ", "
               << r->report.categories << " categories, " << r->report.templates << " question templates); wrote "
               << o.output.string() << '\n';
     print_accuracy("train", *r->train_accuracy);

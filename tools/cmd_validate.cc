@@ -32,10 +32,20 @@ void print_rules(OutputFormat format) {
     std::cout << w.str() << '\n';
     return;
   }
+  // Three aligned columns: id, severity (and whether it needs --images), summary.
+  auto severity = [](const validators::Rule& r) {
+    return std::string(validators::to_string(r.severity)) + (r.needs_images ? " (--images)" : "");
+  };
+  std::size_t id_width = 0, severity_width = 0;
   for (const auto& r : validators::rules()) {
-    std::string id(r.id);
-    id.resize(std::max<std::size_t>(id.size() + 2, 26), ' ');
-    std::cout << id << validators::to_string(r.severity) << (r.needs_images ? " (--images)" : "") << "  " << r.summary << '\n';
+    id_width = std::max(id_width, r.id.size());
+    severity_width = std::max(severity_width, severity(r).size());
+  }
+  for (const auto& r : validators::rules()) {
+    std::string id(r.id), sev = severity(r);
+    id.resize(id_width + 2, ' ');
+    sev.resize(severity_width + 2, ' ');
+    std::cout << id << sev << r.summary << '\n';
   }
 }
 

@@ -299,6 +299,43 @@ TEST(LabelStudioBoxes, ImpossibleValuesAreErrorsPerRegionAndOutputIsAtomic) {
   EXPECT_EQ(count_of(slurp(dir / "boxes.jsonl"), "\n"), 3u);
 }
 
+TEST(OptionVocabulary, ReportingCommandsTakeFormatJson) {
+  TempDir dir;
+  auto synth = run_imdial({"synth", "-o", (dir / "scene").string(), "--preset", "single", "--format", "json"});
+  EXPECT_EQ(synth.exit_code, 0) << synth.err;
+  EXPECT_EQ(synth.out.rfind("{\"output\":\"" + (dir / "scene").string() + "\",\"files\":[\"scene.pcd\",", 0), 0u) << synth.out;
+  EXPECT_NE(synth.out.find("\"objects\":[{\"name\":"), std::string::npos) << synth.out;
+  const std::string data = (dir / "d.imdial.jsonl").string();
+  ASSERT_EQ(run_imdial({"ingest", "labelstudio", kExport, "-o", data, "--images", (kSample / "images").string()}).exit_code, 0);
+  spit(dir / "episodes.jsonl", "{\"id\":\"ls-40\",\"box\":[202,226,340,403]}\n");
+  auto replay = run_imdial({"replay", (dir / "episodes.jsonl").string(), "--dataset", data, "-o",
+                            (dir / "g.jsonl").string(), "--format", "json"});
+  EXPECT_EQ(replay.exit_code, 0) << replay.err;
+  EXPECT_EQ(replay.out.rfind("{\"og\":\"full\",\"episodes\":1,\"graspable\":", 0), 0u) << replay.out;
+  EXPECT_EQ(replay.err, "");
+  auto to_stdout = run_imdial({"replay", (dir / "episodes.jsonl").string(), "--dataset", data, "--format", "json"});
+  EXPECT_EQ(to_stdout.exit_code, 2);
+  EXPECT_EQ(to_stdout.err, "imdial: --format: the JSON summary needs -o GRASPS.jsonl (stdout holds the grasp lines)\n");
+  spit(dir / "export.json", kBoxesExport);
+  auto boxes = run_imdial({"labelstudio", "boxes", (dir / "export.json").string(), "--size", "640x480", "-o",
+                           (dir / "b.jsonl").string(), "--format", "json"});
+  EXPECT_EQ(boxes.exit_code, 2);  // the x = 5000 % region
+  std::string fixed = kBoxesExport;
+  fixed.replace(fixed.find("\"x\": 5000"), 9, "\"x\": 50");
+  spit(dir / "export.json", fixed);
+  boxes = run_imdial({"labelstudio", "boxes", (dir / "export.json").string(), "--size", "640x480", "-o",
+                      (dir / "b.jsonl").string(), "--format", "json"});
+  EXPECT_EQ(boxes.exit_code, 0) << boxes.err;
+  EXPECT_EQ(boxes.out, "{\"tasks\":2,\"rectangles\":3,\"without_size\":0,\"other_regions\":{},\"output\":\"" +
+                           (dir / "b.jsonl").string() + "\"}\n");
+  ASSERT_EQ(run_imdial({"train-baseline", data, "-o", (dir / "m.json").string()}).exit_code, 0);
+  auto sweep = run_imdial({"sweep", data, "--modules", "baseline:" + (dir / "m.json").string(), "--lambda", "0,1",
+                           "--rounds", "1", "-o", (dir / "sweep").string(), "--format", "json"});
+  EXPECT_EQ(sweep.exit_code, 0) << sweep.err;
+  EXPECT_EQ(sweep.out, "{\"grid_points\":2,\"csv\":\"" + (dir / "sweep" / "sweep.csv").string() + "\",\"png\":\"" +
+                           (dir / "sweep" / "sweep.png").string() + "\"}\n");
+}
+
 TEST(CleanNumbers, TheNoiseDetectorSeesNoise) {
   EXPECT_TRUE(has_float_noise("[1,403.00000000000006]"));
   EXPECT_TRUE(has_float_noise("0.23510499999999998,"));

@@ -95,6 +95,16 @@ TEST_F(ValidateCli, ListRulesPrintsTheCatalogue) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_EQ(lines_of(r.out).size(), rules().size());
   EXPECT_NE(r.out.find("answer-polarity"), std::string::npos);
+  // The columns are aligned: every rule's summary starts at the same offset.
+  std::size_t column = std::string::npos;
+  const auto lines = lines_of(r.out);
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const std::string_view summary = rules()[i].summary;
+    const std::size_t at = lines[i].size() - summary.size();
+    ASSERT_EQ(lines[i].substr(at), summary) << lines[i];
+    if (column == std::string::npos) column = at;
+    EXPECT_EQ(at, column) << lines[i];
+  }
 }
 
 TEST_F(ValidateCli, DataDirComesFromTheEnvironment) {

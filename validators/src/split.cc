@@ -9,10 +9,11 @@
 #include <unordered_map>
 
 #include "imdial/formats/atomic_file.h"
-#include "imdial/formats/input_file.h"
 #include "imdial/formats/hash.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/json.h"
+#include "imdial/formats/text.h"
 #include "imdial/validators/dataset.h"
 #include "imdial/validators/lexicon.h"
 #include "imdial/validators/validate.h"
@@ -307,8 +308,8 @@ std::string format_split_text(const SplitReport& rep) {
     return out;
   }
   for (const SplitPart& p : rep.parts)
-    out += std::string(to_string(p.split)) + ": " + std::to_string(p.records) + " records, " + std::to_string(p.images) +
-           " images, " + std::to_string(p.categories.size()) + " categories -> " + p.file.string() + '\n';
+    out += std::string(to_string(p.split)) + ": " + plural(p.records, "record") + ", " + plural(p.images, "image") + ", " +
+           plural(p.categories.size(), "category", "categories") + " -> " + p.file.string() + '\n';
   if (!rep.unseen_categories.empty()) {
     out += "held out:";
     for (const auto& c : rep.unseen_categories) out += " '" + c + "'";
