@@ -17,6 +17,7 @@ add_library(imdial_formats
   src/ordered_pool.cc
   src/quantize.cc
   src/raster.cc
+  src/record.cc
   src/text.cc
 )
 target_include_directories(imdial_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -50,7 +50,7 @@ int run_ingest(int argc, char** argv) {
   opt.require_clouds = strict;
   converters::IngestReport report = converters::ingest_labelstudio(opt);
   // Nothing was read: the cause alone, no summary.
-  if (report.fatal || (report.tasks == 0 && !report.errors.empty())) return report_errors_summarised(report.errors);
+  if (report.fatal) return report_errors_summarised(report.errors);
   // Each kind of warning once, with its count and its first case.
   for (const auto& [kind, n] : report.warnings) {
     std::string first;

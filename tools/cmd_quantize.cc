@@ -103,17 +103,8 @@ int run_quantize(int argc, char** argv) {
     // error naming the record and field, or with --clip clipped first and counted.
     std::size_t clipped = 0;
     const int rc = dataset_mode(a, [&](Record& r) {
-      for (std::size_t i = 0; i < r.regions.size(); ++i) {
-        Box& box = r.regions[i].box;
-        if (auto fault = box_fault(box, r.image.size())) {
-          if (!a.clip || fault->inverted)
-            return Status(make_error("record '" + r.id + "': box " + to_string(box) + ": " + fault->message +
-                                         (fault->inverted ? "" : " (--clip clips it to the image)"),
-                                     "regions[" + std::to_string(i) + "].box"));
-          box = clip(box, r.image.size());
-          ++clipped;
-        }
-      }
+      auto errors = check_region_boxes(r, a.clip, clipped);
+      if (!errors.empty()) return Status(std::move(errors.front()));
       add_quantized_view(r, q);
       return Status{};
     });
@@ -131,8 +122,7 @@ int run_quantize(int argc, char** argv) {
   Box box = given;
   const auto fault = box_fault(box, *size);
   if (fault && (!a.clip || fault->inverted))
-    return report_error(make_error("box " + to_string(box) + ": " + fault->message +
-                                   (fault->inverted ? "" : " (--clip clips it to the image)"), "BOX"));
+    return report_error(make_error(describe_box_fault(box, *fault), "BOX"));
   const bool clamped = fault.has_value();
   if (clamped) {
     box = clip(box, *size);

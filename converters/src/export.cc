@@ -99,7 +99,7 @@ std::string join_slash(std::span<const std::string> texts) {
 // The boxes' <bin_k> tokens. Every box is inside its image here (export_dataset checks or clips
 // each record's boxes first).
 std::string tokens_of(const Quantizer& q, std::span<const Box> boxes, Size size,
-                      std::vector<std::array<int, 4>>& bins, ExampleCounts&) {
+                      std::vector<std::array<int, 4>>& bins) {
   std::string out;
   for (const Box& b : boxes) {
     auto k = q.to_bins(b, size);
@@ -192,7 +192,7 @@ void build_examples(const Record& rec, std::int64_t index, ExportModule module, 
         e.columns = {idx, idx, format_box_numbers(boxes, compat && n == 0 ? NumberStyle::kNumpy : plain),
                      join_slash(history(n))};
         e.source = vg_source(s.prompts, history(n));
-        e.target = tokens_of(s.vg_quant, boxes, size, e.bins, counts);
+        e.target = tokens_of(s.vg_quant, boxes, size, e.bins);
         e.boxes = std::move(boxes);
       }
       break;
@@ -210,7 +210,7 @@ void build_examples(const Record& rec, std::int64_t index, ExportModule module, 
         }
         ExportExample& e = start(n, s.qa_quant);
         e.boxes = {r};
-        const std::string tokens = tokens_of(s.qa_quant, e.boxes, size, e.bins, counts);
+        const std::string tokens = tokens_of(s.qa_quant, e.boxes, size, e.bins);
         e.columns = {idx, join_slash(history(n - 1)), format_box_numbers(e.boxes, plain), t.questions[n - 1]};
         e.source = qgen_source(s.prompts, history(n - 1), tokens);
         e.target = t.questions[n - 1];
@@ -220,7 +220,7 @@ void build_examples(const Record& rec, std::int64_t index, ExportModule module, 
       for (int n = 1; n <= rounds_used; ++n) {
         ExportExample& e = start(n, s.qa_quant);
         e.boxes = {region(rec.target)};
-        const std::string tokens = tokens_of(s.qa_quant, e.boxes, size, e.bins, counts);
+        const std::string tokens = tokens_of(s.qa_quant, e.boxes, size, e.bins);
         e.columns = {idx, t.questions[n - 1], format_box_numbers(e.boxes, plain), t.answers[n - 1]};
         e.source = aint_source(s.prompts, t.questions[n - 1], tokens);
         e.target = t.answers[n - 1];
@@ -236,13 +236,13 @@ void build_examples(const Record& rec, std::int64_t index, ExportModule module, 
         for (int i : rec.candidates) e.boxes.push_back(region(i));  // file order, as the reference
         e.columns = {idx, idx, format_box_numbers(e.boxes, plain), t.history[0]};
         e.source = vg_source(s.prompts, history(0));
-        e.target = tokens_of(s.qa_quant, e.boxes, size, e.bins, counts);
+        e.target = tokens_of(s.qa_quant, e.boxes, size, e.bins);
       } else {
         ExportExample& e = start(rounds_used, s.qa_quant);
         e.boxes = {region(rec.target)};
         e.columns = {idx, idx, format_box_numbers(e.boxes, plain), join_slash(history(rounds_used))};
         e.source = vg_source(s.prompts, history(rounds_used));
-        e.target = tokens_of(s.qa_quant, e.boxes, size, e.bins, counts);
+        e.target = tokens_of(s.qa_quant, e.boxes, size, e.bins);
       }
       break;
   }
@@ -413,22 +413,8 @@ ExportReport export_dataset(const ExportOptions& o) {
   // Returns false (stop reading) when a write fails.
   const Status read = reader.read(in, o.dataset.string(), [&](Record&& rec, std::int64_t line) {
     ++report.records;
-    for (std::size_t i = 0; i < rec.regions.size(); ++i) {
-      Box& box = rec.regions[i].box;
-      const auto fault = box_fault(box, rec.image.size());
-      if (!fault) continue;
-      if (o.clip && !fault->inverted) {
-        box = clip(box, rec.image.size());
-        ++report.counts.boxes_clipped;
-        continue;
-      }
-      Error e = make_error("record '" + rec.id + "': box " + to_string(box) + ": " + fault->message +
-                               (fault->inverted ? "" : " (--clip clips it to the image)"),
-                           "regions[" + std::to_string(i) + "].box");
-      e.file = o.dataset.string();
-      e.line = line;
-      report.errors.push_back(std::move(e));
-    }
+    for (Error& e : check_region_boxes(rec, o.clip, report.counts.boxes_clipped))
+      report.errors.push_back(at_line(std::move(e), o.dataset.string(), line));
     if (!report.errors.empty()) return true;  // nothing will be written: only look for more errors
     const std::int64_t index = next_index[rec.split]++;
     examples.clear();

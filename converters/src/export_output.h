@@ -71,9 +71,7 @@ class Base64ImageCache {
 
  private:
   static Error mismatch(const std::filesystem::path& path) {
-    Error e = make_error("image bytes do not match image.sha256 (the file changed after the dataset was written)");
-    e.file = path.string();
-    return e;
+    return file_error(path.string(), "image bytes do not match image.sha256 (the file changed after the dataset was written)");
   }
   std::size_t budget_;
   std::size_t bytes_ = 0;

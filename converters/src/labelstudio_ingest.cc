@@ -79,8 +79,10 @@ class IngestPipeline {
     // sequential run either (the reading may have got there first on other threads).
     if (!st && !stopped_) {
       rep_.errors.push_back(st.error());
-      rep_.fatal = rep_.tasks == 0;
     }
+    // Errors with no task read (the file is not an export, or its structure broke before the
+    // first task): nothing else in the report means anything.
+    rep_.fatal = rep_.tasks == 0 && !rep_.errors.empty();
     if (cut_) {
       rep_.stopped_at_max_errors = true;
       if (st) rep_.tasks_not_read = seen - rep_.tasks;

@@ -62,10 +62,7 @@ Status choose(AnnotationChoice choice, const std::vector<const ExportAnnotation*
 }
 
 Error located(const ExportTask& task, const std::string& file, std::string field, std::string message) {
-  Error e = make_error(std::move(message), std::move(field));
-  e.file = file;
-  e.offset = static_cast<std::int64_t>(task.offset);
-  return e;
+  return at_offset(make_error(std::move(message), std::move(field)), file, static_cast<std::int64_t>(task.offset));
 }
 
 void add_warning(IngestReport& rep, Warning&& w) {

@@ -124,13 +124,6 @@ std::string shown(char c) {
   return std::string("byte 0x") + kHex[u >> 4] + kHex[u & 0xF];
 }
 
-Error at(std::string_view file, std::uint64_t offset, std::string message) {
-  Error e = make_error(std::move(message));
-  e.file = std::string(file);
-  e.offset = static_cast<std::int64_t>(offset);
-  return e;
-}
-
 // The root-level state machine over a buffer that is refilled from `more` (returns false at EOF).
 class RootSplitter {
  public:
@@ -148,7 +141,7 @@ class RootSplitter {
       if (state_ == State::kInElement) {
         std::size_t end = scanner_.scan(buf, i, n);
         if (end == std::string_view::npos) {
-          if (eof) return at(file_, base + n, "unexpected end of file inside task " + std::to_string(index_));
+          if (eof) return error_at(base + n, "unexpected end of file inside task " + std::to_string(index_));
           // Keep the element from its start; the scanner resumes where it stopped.
           const std::size_t start = element_start_;
           resume_ = n - start;
@@ -167,9 +160,9 @@ class RootSplitter {
         consumed = n;
         resume_ = 0;
         if (eof) {
-          if (state_ == State::kBeforeRoot) return at(file_, base + n, "empty file (expected a JSON array of tasks or one task object)");
+          if (state_ == State::kBeforeRoot) return error_at(base + n, "empty file (expected a JSON array of tasks or one task object)");
           if (state_ != State::kAfterRoot)
-            return at(file_, base + n, "unexpected end of file (the task array is not closed with ']')");
+            return error_at(base + n, "unexpected end of file (the task array is not closed with ']')");
         }
         return consumed;
       }
@@ -183,7 +176,7 @@ class RootSplitter {
           } else if (c == '{') {
             start_element(i);
           } else {
-            return at(file_, base + i, "expected '[' (a task array) or '{' (one task), got " + shown(c));
+            return error_at(base + i, "expected '[' (a task array) or '{' (one task), got " + shown(c));
           }
           break;
         case State::kFirstElement:
@@ -193,12 +186,12 @@ class RootSplitter {
           } else if (c == '{') {
             start_element(i);
           } else {
-            return at(file_, base + i, "expected a task object '{', got " + shown(c));
+            return error_at(base + i, "expected a task object '{', got " + shown(c));
           }
           break;
         case State::kNextElement:
           if (c == '{') start_element(i);
-          else return at(file_, base + i, "expected a task object '{' after ',', got " + shown(c));
+          else return error_at(base + i, "expected a task object '{' after ',', got " + shown(c));
           break;
         case State::kAfterElement:
           if (c == ',') {
@@ -208,12 +201,12 @@ class RootSplitter {
             state_ = State::kAfterRoot;
             ++i;
           } else {
-            return at(file_, base + i, std::string("expected ',' or ']' after task ") + std::to_string(index_ - 1) +
+            return error_at(base + i, std::string("expected ',' or ']' after task ") + std::to_string(index_ - 1) +
                                            ", got " + shown(c));
           }
           break;
         case State::kAfterRoot:
-          return at(file_, base + i, "unexpected content after the end of the JSON document");
+          return error_at(base + i, "unexpected content after the end of the JSON document");
         case State::kInElement: break;
       }
       consumed = i;
@@ -221,6 +214,9 @@ class RootSplitter {
   }
 
  private:
+  Error error_at(std::uint64_t offset, std::string message) const {
+    return at_offset(make_error(std::move(message)), file_, static_cast<std::int64_t>(offset));
+  }
   enum class State { kBeforeRoot, kFirstElement, kNextElement, kAfterElement, kAfterRoot, kInElement };
   void start_element(std::size_t i) {
     state_ = State::kInElement;

@@ -27,10 +27,7 @@ void Evaluator::add_grasps_file(std::size_t file, const std::filesystem::path& p
   outcome.assign(targets_.size(), GraspOutcome::kNoLine);
   const std::string name = path.string();
   auto fail = [&](std::int64_t line, std::string field, std::string message) {
-    Error e = make_error(std::move(message), std::move(field));
-    e.file = name;
-    e.line = line;
-    errors_.push_back(std::move(e));
+    errors_.push_back(at_line(make_error(std::move(message), std::move(field)), name, line));
   };
   std::ifstream in;
   if (auto s = open_input(path, "a grasps file (JSON Lines)", in); !s) {

@@ -18,18 +18,12 @@ simdjson::dom::parser& thread_parser() {
   return parser;
 }
 
-Error located(Error e, std::string_view file, std::int64_t line) {
-  e.file = std::string(file);
-  e.line = line;
-  return e;
-}
-
 }  // namespace
 
 Result<Prediction> parse_prediction(std::string_view line, std::string_view file, std::int64_t line_number) {
   simdjson::dom::element doc;
   if (auto err = thread_parser().parse(line.data(), line.size()).get(doc))
-    return located(make_error(describe_json_error(err)), file, line_number);
+    return at_line(make_error(describe_json_error(err)), file, line_number);
   FieldReader r;
   Prediction p;
   p.file = std::string(file);
@@ -104,7 +98,7 @@ Result<Prediction> parse_prediction(std::string_view line, std::string_view file
   if (r.failed()) {
     Error err = r.error();
     if (!p.id.empty()) err.message += " (id '" + p.id + "')";
-    return located(std::move(err), file, line_number);
+    return at_line(std::move(err), file, line_number);
   }
   return p;
 }
@@ -146,7 +140,7 @@ std::string format_prediction(const Prediction& p, std::string_view extra_json) 
 std::optional<Result<Prediction>> parse_prediction_line(std::string_view line, bool overlong, std::string_view file,
                                                         std::int64_t line_number) {
   if (overlong)
-    return Result<Prediction>(located(
+    return Result<Prediction>(at_line(
         make_error("line longer than the limit of " + std::to_string(limits::kMaxRecordBytes) + " bytes"), file, line_number));
   if (is_blank_line(line)) return std::nullopt;
   return parse_prediction(line, file, line_number);
@@ -167,7 +161,7 @@ LoadedPredictions read_predictions(std::istream& in, std::string_view name, std:
     if ((*p)->method.empty()) (*p)->method = std::string(default_method);
     out.predictions.push_back(std::move(*p).value());
   }
-  if (lines.bad()) out.errors.push_back(located(make_error("read error"), name, lines.line_number()));
+  if (lines.bad()) out.errors.push_back(at_line(make_error("read error"), name, lines.line_number()));
   return out;
 }
 

@@ -48,22 +48,13 @@ void add_predictions_file(Evaluator& ev, const std::filesystem::path& path, cons
         Parsed out;
         out.prepared.reserve(block.lines.size());
         std::size_t hint = 0;
-        bool first_of_file = !block.lines.empty() && block.lines.front().number == 1;
+        JsonDocumentCheck document_check(block);
         for (const LineBlock::Line& l : block.lines) {
           // No file name per prediction (it would be a copy per line): errors get it here.
           auto p = parse_prediction_line(block.view(l), l.overlong, {}, l.number);
           if (!p) continue;  // blank
-          const bool first = std::exchange(first_of_file, false);
+          if ((out.document = document_check.document_error(l, p->ok(), name))) return out;
           if (!*p) {
-            if (first && !l.overlong) {
-              if (auto doc = json_document_not_lines(block.view(l), block.text)) {
-                Error e = make_error(std::move(*doc));
-                e.file = name;
-                e.line = l.number;
-                out.document = std::move(e);
-                return out;
-              }
-            }
             Error e = std::move(p->error());
             e.file = name;
             out.malformed.push_back(std::move(e));
@@ -90,9 +81,7 @@ void add_predictions_file(Evaluator& ev, const std::filesystem::path& path, cons
   if (!read) {
     ev.add_malformed(read.error());
   } else if (!any_line) {
-    Error e = make_error("no predictions");
-    e.file = name;
-    ev.add_malformed(std::move(e));
+    ev.add_malformed(file_error(name, "no predictions"));
   }
 }
 

@@ -12,12 +12,6 @@
 namespace imdial {
 namespace {
 
-Error file_error(const std::filesystem::path& p, const std::string& what) {
-  Error e = make_error(what);
-  e.file = p.string();
-  return e;
-}
-
 std::string unique_suffix() {
   static std::atomic<unsigned> counter{0};
   std::random_device rd;
@@ -35,13 +29,13 @@ Status AtomicFile::open(const std::filesystem::path& target, bool binary) {
   if (dir.empty()) dir = ".";
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec))
-    return file_error(target, "cannot write: folder " + dir.string() + " does not exist");
+    return file_error(target.string(), "cannot write: folder " + dir.string() + " does not exist");
   // Found here, not at the rename: a command fails before it has done any work or written any
   // other output.
-  if (std::filesystem::is_directory(target, ec)) return file_error(target, "is a folder, not a file name for the output");
+  if (std::filesystem::is_directory(target, ec)) return file_error(target.string(), "is a folder, not a file name for the output");
   temp_ = dir / ("." + target.filename().string() + ".tmp." + unique_suffix());
   out_.open(temp_, binary ? std::ios::binary | std::ios::trunc : std::ios::trunc);
-  if (!out_) return file_error(target, std::string("cannot write: ") + std::strerror(errno));
+  if (!out_) return file_error(target.string(), std::string("cannot write: ") + std::strerror(errno));
   open_ = true;
   sync_fd_ = ::open(temp_.c_str(), O_RDONLY | O_CLOEXEC);
   written_back_ = 0;
@@ -61,11 +55,11 @@ void AtomicFile::start_writeback(std::uint64_t min_bytes) {
 }
 
 Status AtomicFile::commit() {
-  if (!open_) return file_error(target_, "internal: commit without open");
+  if (!open_) return file_error(target_.string(), "internal: commit without open");
   out_.flush();
   if (!out_) {
     abort();
-    return file_error(target_, "write failed (disk full?)");
+    return file_error(target_.string(), "write failed (disk full?)");
   }
   out_.close();
   // fsync the data before the rename so a crash cannot leave a renamed but empty file.
@@ -79,7 +73,7 @@ Status AtomicFile::commit() {
   std::filesystem::rename(temp_, target_, ec);
   if (ec) {
     abort();
-    return file_error(target_, "cannot replace file: " + ec.message());
+    return file_error(target_.string(), "cannot replace file: " + ec.message());
   }
   open_ = false;
   return {};

@@ -52,6 +52,10 @@ std::optional<BoxFault> box_fault(const Box& box, Size size) {
   return std::nullopt;
 }
 
+std::string describe_box_fault(const Box& box, const BoxFault& fault) {
+  return "box " + to_string(box) + ": " + fault.message + (fault.inverted ? "" : " (--clip clips it to the image)");
+}
+
 Box rescale(const Box& box, Size from, Size to) {
   const double sx = static_cast<double>(to.width) / from.width;
   const double sy = static_cast<double>(to.height) / from.height;

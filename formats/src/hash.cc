@@ -43,9 +43,7 @@ Result<std::string> sha256_file(const std::filesystem::path& path) {
     EVP_DigestUpdate(ctx.get(), buf.data(), static_cast<std::size_t>(in.gcount()));
   }
   if (in.bad()) {
-    Error e = make_error("read error");
-    e.file = path.string();
-    return e;
+    return file_error(path.string(), "read error");
   }
   unsigned char md[EVP_MAX_MD_SIZE];
   unsigned n = 0;

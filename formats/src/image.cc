@@ -28,9 +28,7 @@ Result<Size> decoded_image_size(const std::string& b, const std::filesystem::pat
     img.release();
   }
   if (img.empty()) {
-    Error e = make_error("cannot decode image (not a PNG/JPEG file, or corrupt)");
-    e.file = path.string();
-    return e;
+    return file_error(path.string(), "cannot decode image (not a PNG/JPEG file, or corrupt)");
   }
   return Size{img.cols, img.rows};
 }

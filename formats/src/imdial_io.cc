@@ -114,12 +114,6 @@ void read_source(FieldReader& r, JsonObject o, Record& rec) {
   }
 }
 
-Error located(Error e, std::string_view file, std::int64_t line) {
-  e.file = std::string(file);
-  e.line = line;
-  return e;
-}
-
 // One parser per thread: simdjson parsers are reusable and keep their buffers. Its depth limit
 // refuses deeply nested values instead of recursing into them.
 simdjson::dom::parser& thread_parser() {
@@ -229,7 +223,7 @@ Result<Record> parse_imdial_record(std::string_view line, const ReadOptions& opt
   if (auto err = thread_parser().parse(line.data(), line.size()).get(doc)) {
     std::string message = describe_json_error(err);
     if (auto off = json_error_offset(line)) message += " at column " + std::to_string(*off + 1);
-    return located(make_error(std::move(message)), file, line_number);
+    return at_line(make_error(std::move(message)), file, line_number);
   }
   FieldReader r;
   Record rec;
@@ -289,10 +283,10 @@ Result<Record> parse_imdial_record(std::string_view line, const ReadOptions& opt
     }
     if (!r.failed() && any_bins && !rec.quant) r.fail("quant", "missing (regions carry bins)");
   }
-  if (r.failed()) return located(r.error(), file, line_number);
-  if (auto s = check_record_limits(rec); !s) return located(s.error(), file, line_number);
+  if (r.failed()) return at_line(r.error(), file, line_number);
+  if (auto s = check_record_limits(rec); !s) return at_line(s.error(), file, line_number);
   if (options.check_references) {
-    if (auto s = check_record_references(rec); !s) return located(s.error(), file, line_number);
+    if (auto s = check_record_references(rec); !s) return at_line(s.error(), file, line_number);
   }
   return rec;
 }
@@ -370,7 +364,7 @@ void append_imdial_record(std::string& out, const Record& rec) {
 std::optional<Result<Record>> parse_imdial_line(std::string_view line, bool overlong, const ReadOptions& options,
                                                 std::string_view file, std::int64_t line_number) {
   if (overlong)
-    return Result<Record>(located(
+    return Result<Record>(at_line(
         make_error("record longer than the limit of " + std::to_string(limits::kMaxRecordBytes) + " bytes"), file,
         line_number));
   if (is_blank_line(line)) return std::nullopt;
@@ -429,7 +423,7 @@ std::vector<Error> map_imdial_file(const std::filesystem::path& input, const std
   std::string line;
   const Status read = reader.read(in, input.string(), [&](Record&& rec, std::int64_t line_number) {
     if (auto s = fn(rec); !s) {
-      errors.push_back(located(s.error(), input.string(), line_number));
+      errors.push_back(at_line(s.error(), input.string(), line_number));
       return;
     }
     if (errors.empty() && reader.errors().empty()) {

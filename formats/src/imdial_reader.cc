@@ -8,14 +8,8 @@ Status ImdialReader::open(const std::filesystem::path& file, std::ifstream& in) 
   return open_input(file, "an IM-Dial file", in);
 }
 
-Error ImdialReader::located(Error e, std::string_view name, std::int64_t line) const {
-  e.file = std::string(name);
-  e.line = line;
-  return e;
-}
-
 Error ImdialReader::duplicate_id(std::string_view id, std::string_view name, std::int64_t line) const {
-  return located(make_error("duplicate record id '" + std::string(id) + "'", "id"), name, line);
+  return at_line(make_error("duplicate record id '" + std::string(id) + "'", "id"), name, line);
 }
 
 bool ImdialReader::SeenIds::insert(std::string_view id) {

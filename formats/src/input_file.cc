@@ -5,19 +5,9 @@
 #include <sstream>
 
 namespace imdial {
-namespace {
-
-Error file_error(const std::filesystem::path& path, std::string message) {
-  Error e = make_error(std::move(message));
-  e.file = path.string();
-  return e;
-}
-
-}  // namespace
-
 Status check_not_folder(const std::filesystem::path& path, std::string_view what) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return file_error(path, "is a folder, not " + std::string(what));
+  if (std::filesystem::is_directory(path, ec)) return file_error(path.string(), "is a folder, not " + std::string(what));
   return {};
 }
 
@@ -27,8 +17,8 @@ Status open_input(const std::filesystem::path& path, std::string_view what, std:
   if (in) return {};
   const int err = errno;
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec) && !ec) return file_error(path, "no such file");
-  return file_error(path, "cannot open " + std::string(what) + ": " + std::strerror(err));
+  if (!std::filesystem::exists(path, ec) && !ec) return file_error(path.string(), "no such file");
+  return file_error(path.string(), "cannot open " + std::string(what) + ": " + std::strerror(err));
 }
 
 Result<std::string> read_input(const std::filesystem::path& path, std::string_view what, bool allow_empty) {
@@ -36,9 +26,9 @@ Result<std::string> read_input(const std::filesystem::path& path, std::string_vi
   if (auto s = open_input(path, what, in); !s) return s.error();
   std::ostringstream ss;
   ss << in.rdbuf();
-  if (in.bad()) return file_error(path, "read error");
+  if (in.bad()) return file_error(path.string(), "read error");
   std::string bytes = std::move(ss).str();
-  if (bytes.empty() && !allow_empty) return file_error(path, "empty file, not " + std::string(what));
+  if (bytes.empty() && !allow_empty) return file_error(path.string(), "empty file, not " + std::string(what));
   return bytes;
 }
 

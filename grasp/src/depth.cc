@@ -29,9 +29,7 @@ OrganizedCloud cloud_from_depth(const std::vector<std::uint16_t>& depth, int wid
 Result<OrganizedCloud> read_depth_png(const std::filesystem::path& path, const Intrinsics& k, double depth_scale,
                                       const std::filesystem::path& color_image) {
   auto err = [&](std::string field, std::string msg) {
-    Error e = make_error(std::move(msg), std::move(field));
-    e.file = path.string();
-    return e;
+    return file_error(path.string(), std::move(msg), std::move(field));
   };
   if (auto s = check_intrinsics(k); !s) return err("intrinsics", s.error().message);
   if (!(depth_scale > 0)) return err("depth_scale", "must be positive");

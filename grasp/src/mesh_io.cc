@@ -9,9 +9,7 @@ namespace imdial::grasp {
 
 Result<Mesh> load_mesh(const std::filesystem::path& path) {
   auto err = [&](std::string msg) {
-    Error e = make_error(std::move(msg), "mesh");
-    e.file = path.string();
-    return e;
+    return file_error(path.string(), std::move(msg), "mesh");
   };
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return err("cannot open file");

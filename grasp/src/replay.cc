@@ -33,13 +33,6 @@ void vec(JsonWriter& w, const Eigen::Vector3d& v) {
 double r3(double v) { return round_decimals(v, 3); }
 double r6(double v) { return round_decimals(v, 6); }
 
-Error at_line(Error e, const std::filesystem::path& file, std::int64_t line) {
-  e.file = file.string();
-  e.line = line;
-  e.offset = -1;
-  return e;
-}
-
 }  // namespace
 
 std::vector<LabelledObject> labelled_objects(const OrganizedCloud& c, std::size_t min_points) {
@@ -231,7 +224,7 @@ Result<std::vector<Episode>> read_episodes(const std::filesystem::path& path, st
     if (line.find_first_not_of(" \t\r") == std::string_view::npos) continue;
     simdjson::dom::element root;
     if (auto err = parser.parse(line.data(), line.size()).get(root)) {
-      errors.push_back(at_line(make_error(describe_json_error(err), ""), path, line_no));
+      errors.push_back(at_line(make_error(describe_json_error(err), ""), path.string(), line_no));
       continue;
     }
     FieldReader r;
@@ -242,15 +235,13 @@ Result<std::vector<Episode>> read_episodes(const std::filesystem::path& path, st
     if (auto b = o.get("box")) e.box = r.nullable_box(*b, "box");
     else if (!r.failed()) r.fail("box", "missing (the chosen box; null for none)");
     if (r.failed()) {
-      errors.push_back(at_line(r.error(), path, line_no));
+      errors.push_back(at_line(r.error(), path.string(), line_no));
       continue;
     }
     out.push_back(std::move(e));
   }
   if (out.empty() && errors.empty()) {
-    Error e = make_error("no records");
-    e.file = path.string();
-    return e;
+    return file_error(path.string(), "no records");
   }
   return out;
 }
@@ -318,7 +309,7 @@ Result<ReplaySummary> run_replay(const ReplayOptions& opt) {
     for (const Episode& e : *eps) {
       auto it = by_id.find(e.id);
       auto ep_error = [&](std::string field, std::string msg) {
-        sum.errors.push_back(at_line(make_error(std::move(msg), std::move(field)), opt.episodes, e.line));
+        sum.errors.push_back(at_line(make_error(std::move(msg), std::move(field)), opt.episodes.string(), e.line));
       };
       if (it == by_id.end()) {
         ep_error("id", "'" + e.id + "' is not a record of " + opt.dataset.string());

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace imdial::testing {
@@ -87,6 +89,17 @@ inline std::vector<std::string> lines_of(const std::string& text) {
   std::istringstream in(text);
   std::string line;
   while (std::getline(in, line)) out.push_back(line);
+  return out;
+}
+
+// Every path under `dir` (relative to it) with its bytes, "<dir>" for a folder: what a failed
+// command must leave as it was.
+inline std::vector<std::pair<std::string, std::string>> snapshot(const std::filesystem::path& dir) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    out.emplace_back(std::filesystem::relative(e.path(), dir).string(),
+                     e.is_regular_file() ? slurp(e.path()) : std::string("<dir>"));
+  std::sort(out.begin(), out.end());
   return out;
 }
 

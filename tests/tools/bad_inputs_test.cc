@@ -45,15 +45,6 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
   return s;
 }
 
-// Every path under `dir` with its size, to see that a failed command wrote nothing there.
-std::vector<std::pair<std::string, std::uintmax_t>> tree_of(const fs::path& dir) {
-  std::vector<std::pair<std::string, std::uintmax_t>> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    out.emplace_back(e.path().string(), e.is_regular_file() ? e.file_size() : 0);
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 class BadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadInput, GivesItsOneLineErrorsAndExitTwo) {
@@ -69,14 +60,14 @@ TEST_P(BadInput, GivesItsOneLineErrorsAndExitTwo) {
   for (std::string w; words >> w;)
     args.push_back(replace_all(replace_all(replace_all(w, "{input}", c.input.string()), "{out}", out), "{data}",
                                kBad.parent_path().string()));
-  const auto before = tree_of(kBad.parent_path());
+  const auto before = testing::snapshot(kBad.parent_path());
   auto r = testing::run_imdial(args);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   std::string expected;
   for (std::size_t i = 1; i < lines.size(); ++i) expected += replace_all(lines[i], "{input}", c.input.string()) + "\n";
   EXPECT_EQ(r.err, expected);
   EXPECT_FALSE(fs::exists(out)) << "an output was written for bad input";
-  EXPECT_EQ(tree_of(kBad.parent_path()), before) << "the command wrote under tests/data";
+  EXPECT_EQ(testing::snapshot(kBad.parent_path()), before) << "the command wrote under tests/data";
 }
 
 INSTANTIATE_TEST_SUITE_P(TestsDataBad, BadInput, ::testing::ValuesIn(cases()), [](const auto& info) {

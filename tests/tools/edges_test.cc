@@ -16,6 +16,7 @@ namespace fs = std::filesystem;
 using ::imdial::testing::lines_of;
 using ::imdial::testing::run_imdial;
 using ::imdial::testing::slurp;
+using ::imdial::testing::snapshot;
 using ::imdial::testing::spit;
 using ::imdial::testing::TempDir;
 
@@ -26,15 +27,6 @@ std::size_t count_of(const std::string& text, const std::string& what) {
   std::size_t n = 0;
   for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
   return n;
-}
-
-// Every path under `dir` with its bytes: what a failed command must leave as it was.
-std::vector<std::pair<std::string, std::string>> snapshot(const fs::path& dir) {
-  std::vector<std::pair<std::string, std::string>> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    out.emplace_back(fs::relative(e.path(), dir).string(), e.is_regular_file() ? slurp(e.path()) : std::string("<dir>"));
-  std::sort(out.begin(), out.end());
-  return out;
 }
 
 // A copy of the sample's images alone: the export's clouds are then nowhere to be found.

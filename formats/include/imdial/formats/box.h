@@ -59,6 +59,8 @@ struct BoxFault {
   std::string message;
 };
 std::optional<BoxFault> box_fault(const Box& box, Size size);
+// "box B: FAULT", with the --clip hint when clipping would help: the one wording of a bad box.
+std::string describe_box_fault(const Box& box, const BoxFault& fault);
 
 // The same box in an image of another size (scale each axis by to / from).
 Box rescale(const Box& box, Size from, Size to);

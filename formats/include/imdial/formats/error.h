@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -39,6 +40,26 @@ inline Error make_error(std::string message, std::string field = {}) {
   Error e;
   e.field = std::move(field);
   e.message = std::move(message);
+  return e;
+}
+
+// An error placed in a file: as a whole, at a 1-based line, or at a byte offset. The one way
+// readers locate what they found, so every located error renders the same.
+inline Error file_error(std::string_view file, std::string message, std::string field = {}) {
+  Error e = make_error(std::move(message), std::move(field));
+  e.file = std::string(file);
+  return e;
+}
+inline Error at_line(Error e, std::string_view file, std::int64_t line) {
+  e.file = std::string(file);
+  e.line = line;
+  e.offset = -1;
+  return e;
+}
+inline Error at_offset(Error e, std::string_view file, std::int64_t offset) {
+  e.file = std::string(file);
+  e.line = 0;
+  e.offset = offset;
   return e;
 }
 

@@ -84,7 +84,6 @@ class ImdialReader {
     IdIndex index_;
   };
 
-  Error located(Error e, std::string_view name, std::int64_t line) const;
   Error duplicate_id(std::string_view id, std::string_view name, std::int64_t line) const;
 
   ReadOptions options_;
@@ -119,19 +118,12 @@ Status ImdialReader::read(std::istream& in, std::string_view name, Project proje
       [&](const LineBlock& block) {
         Parsed out;
         out.items.reserve(block.lines.size());
-        // Only the first block can start the file (line 1); its first non-blank line is the file's.
-        bool first_of_file = !block.lines.empty() && block.lines.front().number == 1;
+        JsonDocumentCheck document_check(block);
         for (const LineBlock::Line& l : block.lines) {
           auto rec = parse_imdial_line(block.view(l), l.overlong, options_, file, l.number);
           if (!rec) continue;  // a blank line holds no record
-          const bool first = std::exchange(first_of_file, false);
+          if ((out.document = document_check.document_error(l, rec->ok(), file))) return out;
           if (!*rec) {
-            if (first && !l.overlong) {
-              if (auto doc = json_document_not_lines(block.view(l), block.text)) {
-                out.document = located(make_error(std::move(*doc)), file, l.number);
-                return out;
-              }
-            }
             out.errors.push_back(std::move(rec->error()));
             continue;
           }
@@ -165,12 +157,10 @@ Status ImdialReader::read(std::istream& in, std::string_view name, Project proje
         return true;
       },
       block_bytes_, &last_line);
-  if (!ok) return located(make_error("read error"), file, last_line);
+  if (!ok) return at_line(make_error("read error"), file, last_line);
   if (document) return std::move(*document);
   if (!any_line && errors_.empty() && !options_.allow_empty) {
-    Error e = make_error("no records");
-    e.file = file;
-    return e;
+    return file_error(file, "no records");
   }
   return {};
 }

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <istream>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -31,6 +32,27 @@ struct LineBlock {
   std::string text;
   std::vector<Line> lines;
   std::string_view view(const Line& l) const { return std::string_view(text).substr(l.offset, l.size); }
+};
+
+// Whether a file is a JSON document given where JSON Lines belong is decided by its first
+// non-blank line (json_document_not_lines); only the block that holds line 1 can contain it.
+// One per block, told about each non-blank line in order.
+class JsonDocumentCheck {
+ public:
+  explicit JsonDocumentCheck(const LineBlock& block)
+      : block_(block), armed_(!block.lines.empty() && block.lines.front().number == 1) {}
+  // The one error for the whole file when `l` is the file's first non-blank line, did not parse
+  // and opens a JSON document; nullopt otherwise.
+  std::optional<Error> document_error(const LineBlock::Line& l, bool parsed, std::string_view file) {
+    if (!std::exchange(armed_, false) || parsed || l.overlong) return std::nullopt;
+    auto message = json_document_not_lines(block_.view(l), block_.text);
+    if (!message) return std::nullopt;
+    return at_line(make_error(std::move(*message)), file, l.number);
+  }
+
+ private:
+  const LineBlock& block_;
+  bool armed_;
 };
 
 // Fills `block` with the next lines, about `target_bytes` of text; false when there were none.
@@ -75,10 +97,7 @@ Status for_each_line_block_in_file(const std::filesystem::path& path, std::strin
   if (for_each_line_block(in, limits::kMaxRecordBytes, default_parse_threads(), std::move(work), std::move(consume),
                           4u << 20, &lines))
     return {};
-  Error e = make_error("read error");
-  e.file = path.string();
-  e.line = lines;
-  return e;
+  return at_line(make_error("read error"), path.string(), lines);
 }
 
 }  // namespace imdial

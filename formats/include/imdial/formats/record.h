@@ -98,4 +98,10 @@ struct Record {
   friend bool operator==(const Record&, const Record&) = default;
 };
 
+// The region boxes of `rec` checked against its image (box_fault), for the commands that use
+// them (export, quantize). With `clip`, a box reaching outside is clipped and counted in
+// `clipped`; every other fault is an error "record 'ID': box B: FAULT" at regions[i].box, with
+// the --clip hint where clipping would help. Errors carry no file: the caller places them.
+std::vector<Error> check_region_boxes(Record& rec, bool clip, std::size_t& clipped);
+
 }  // namespace imdial
