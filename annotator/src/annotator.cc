@@ -105,6 +105,7 @@ Result<Record> record_from_result(const Record& original, std::size_t index, std
   converters::IngestOptions opt;
   opt.input = "save";
   opt.split = original.split;
+  opt.keep_boxes_as_drawn = true;
   converters::IngestReport rep = converters::ingest_labelstudio_text(w.str(), "save", opt);
   if (!rep.errors.empty()) return make_error(one_line(rep.errors.front()), "result");
   if (rep.dataset.size() != 1) {

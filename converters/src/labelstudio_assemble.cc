@@ -218,21 +218,30 @@ AssembledDialogue assemble_dialogue(std::span<const Item> items, const LabelStud
       continue;
     }
     // Range checks in percent, before any repair (LS #2702: values x100 when saved too early).
-    auto out_of = [](double v) { return v < -kPercentEps || v > 100 + kPercentEps; };
+    // The annotator's round trip keeps a box as drawn (outside the image or inverted): the curator
+    // sees it with its finding and fixes it, and a save is validated like any record.
+    const bool as_drawn = options.keep_boxes_as_drawn;
+    auto out_of = [as_drawn](double v) { return !as_drawn && (v < -kPercentEps || v > 100 + kPercentEps); };
     const char* bad = out_of(g.x) ? "x" : out_of(g.y) ? "y" : nullptr;
     if (!bad && g.rotation == 0) bad = out_of(g.x + g.w) ? "width" : out_of(g.y + g.h) ? "height" : nullptr;
     if (bad)
       return fail(it.path() + ".value." + bad,
                   "outside [0, 100] percent (x=" + std::to_string(g.x) + ", y=" + std::to_string(g.y) +
                       ", width=" + std::to_string(g.w) + ", height=" + std::to_string(g.h) + ")");
+    if (as_drawn && g.rotation == 0) {
+      const double W = size->width, H = size->height;
+      px[k] = {snap_micro(g.x * W / 100), snap_micro(g.y * H / 100), snap_micro((g.x + g.w) * W / 100),
+               snap_micro((g.y + g.h) * H / 100)};
+      continue;
+    }
     if (g.w < 0 || g.h < 0) warn("negative width/height normalised", at_region(it.region));
     if (g.rotation != 0) warn("rotated rectangle replaced by its enclosing axis-aligned box", at_region(it.region));
     PixelRect r = percent_to_pixels(g.x, g.y, g.w, g.h, g.rotation, *size);
     Box b = r.box;
     const double ex = kPercentEps * size->width / 100, ey = kPercentEps * size->height / 100;
-    if (b.x1 < -ex || b.y1 < -ey || b.x2 > size->width + ex || b.y2 > size->height + ey)
+    if (!as_drawn && (b.x1 < -ex || b.y1 < -ey || b.x2 > size->width + ex || b.y2 > size->height + ey))
       return fail(it.path() + ".value", "the rotated rectangle leaves the image (" + to_string(b) + ")");
-    Box c = clip(b, *size);
+    Box c = as_drawn ? b : clip(b, *size);
     if (c != b) {
       warn("box clipped to the image (within the 0.01 % tolerance)", at_region(it.region));
       b = c;

@@ -351,6 +351,43 @@ TEST(AnnotatorServer, ARecordTheConfigCannotHoldIsReadOnly) {
   EXPECT_EQ(slurp(f.dataset), before);
 }
 
+// A box outside its image or inverted is what the annotator is for: the record opens editable
+// with the finding, a save that still has the bad box is refused with it, and a save with the
+// box fixed is written.
+TEST(AnnotatorServer, ARecordWithABadBoxOpensEditableWithItsFindingAndCanBeFixed) {
+  Fixture f(2);
+  f.records[0].regions[2].box = {600, 400, 700, 480};  // x2 700 > 640
+  f.records[1].regions[2].box = {500, 50, 400, 150};   // x1 > x2
+  ASSERT_TRUE(write_imdial_file(f.dataset, f.records).ok());
+  const std::string before = slurp(f.dataset);
+  Running run(f.options);
+  ASSERT_TRUE(run.ok()) << run.error();
+  auto c = run.client();
+  for (int i : {0, 1}) {
+    auto res = c.Get(("/api/records/" + std::to_string(i)).c_str());
+    ASSERT_TRUE(res);
+    EXPECT_NE(res->body.find(i == 0 ? "box-outside-image" : "box-order"), std::string::npos) << res->body;
+  }
+  Opened outside = open_record(c, 0);
+  EXPECT_TRUE(outside.editable) << "a record with a box outside its image opens read-only";
+  Opened inverted = open_record(c, 1);
+  EXPECT_TRUE(inverted.editable) << "a record with an inverted box opens read-only";
+  // An answer edited, the box left outside: refused with the finding, nothing written.
+  auto refused = post_save(c, 0, outside.revision, replace(outside.result, "No, something to drink from a bottle.", "No."));
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 422) << refused->body;
+  EXPECT_NE(refused->body.find("box-outside-image"), std::string::npos) << refused->body;
+  EXPECT_EQ(slurp(f.dataset), before);
+  // The box pulled inside (600 + 6.25 % of 640 = 640): saved.
+  auto fixed = post_save(c, 0, outside.revision, replace(outside.result, "\"x\":93.75,\"y\":83.33333333333334,\"width\":15.625",
+                                                         "\"x\":93.75,\"y\":83.33333333333334,\"width\":6.25"));
+  ASSERT_TRUE(fixed);
+  ASSERT_EQ(fixed->status, 200) << fixed->body;
+  auto records = on_disk(f.dataset);
+  EXPECT_EQ(records[0].regions[2].box, (Box{600, 400, 640, 480}));
+  EXPECT_EQ(records[1], f.records[1]);
+}
+
 }  // namespace
 }  // namespace imdial::annotator::testing
 

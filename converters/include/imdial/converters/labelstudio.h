@@ -105,6 +105,10 @@ struct IngestOptions {
   bool use_predictions = false;  // predictions count as annotations
   bool ignore_unknown = false;   // unknown controls/labels: skip and list instead of failing
   bool round_pixels = false;     // round box corners to integers (off: exact percent -> pixel)
+  // Keep every rectangle as drawn: outside the image or with a negative size it is neither refused,
+  // clipped nor normalised. For the annotator's round trip, which validates what it gets; not
+  // offered by `ingest`, whose output must be usable.
+  bool keep_boxes_as_drawn = false;
   Split split = Split::kUnassigned;  // for tasks whose data has no split key
   std::size_t max_errors = 20;       // errors collected before giving up
   // A point cloud the export names but that cannot be found is an error (`--strict`); by default
