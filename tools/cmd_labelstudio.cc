@@ -28,7 +28,15 @@ int run_labelstudio(int argc, char** argv) {
   bx->add_flag("--include-cancelled", boxes.include_cancelled, "include cancelled annotations (was_cancelled)");
   std::string boxes_size;
   std::filesystem::path boxes_output;
-  bx->add_option("--size", boxes_size, "image size WIDTHxHEIGHT of rectangles without original_width/height");
+  bx->add_option("--images", boxes.images_dir, "folder of the images: the size of a rectangle without "
+                                                "original_width/height is its image's (looked up as ingest does)")
+      ->check(CLI::ExistingDirectory);
+  bx->add_option("--size", boxes_size, "image size WIDTHxHEIGHT of rectangles without original_width/height "
+                                       "(after --images)");
+  std::string polygons = "count";
+  bx->add_option("--polygons", polygons, "polygons: count them (count) or list each as its enclosing box (bbox)")
+      ->check(CLI::IsMember({"count", "bbox"}))
+      ->capture_default_str();
   bx->add_option("-o,--output", boxes_output, "write the JSON lines here (atomically, only when there are no errors; "
                                               "default: stdout)");
   OutputFormat boxes_format = OutputFormat::kText;
@@ -54,6 +62,7 @@ int run_labelstudio(int argc, char** argv) {
   if (bx->parsed()) {
     if (boxes_format == OutputFormat::kJson && boxes_output.empty())
       return report_error(make_error("the JSON summary needs -o FILE (stdout holds the rectangles)", "--format"));
+    boxes.polygons_as_boxes = polygons == "bbox";
     if (!boxes_size.empty()) {
       auto s = parse_size(boxes_size);
       if (!s) return report_error(s.error());
@@ -71,11 +80,18 @@ int run_labelstudio(int argc, char** argv) {
     std::string other;
     for (const auto& [type, n] : report.other_regions) other += ", " + std::to_string(n) + " " + type + " (not rectangles)";
     if (report.without_size)
-      other += ", " + plural(report.without_size, "rectangle") + " without original_width/height not listed (give --size WxH)";
+      other += ", " + plural(report.without_size, "rectangle") +
+               " without original_width/height not listed (give --images DIR or --size WxH)";
+    // Polygons listed as boxes (--polygons bbox) are counted apart from the rectangles.
+    const std::string listed =
+        plural(report.rects - report.polygons, "rectangle") +
+        (report.polygons ? ", " + plural(report.polygons, "polygon") +
+                               (report.polygons == 1 ? " as its enclosing box" : " as their enclosing boxes")
+                         : "");
     if (!report.errors.empty()) {
       report_errors_summarised(report.errors);
-      std::cerr << "imdial: labelstudio boxes: " << plural(report.tasks, "task") << ", " << plural(report.rects, "rectangle")
-                << other << "; " << plural(report.errors.size(), "error") << (boxes_output.empty() ? "" : ", nothing written")
+      std::cerr << "imdial: labelstudio boxes: " << plural(report.tasks, "task") << ", " << listed << other << "; "
+                << plural(report.errors.size(), "error") << (boxes_output.empty() ? "" : ", nothing written")
                 << '\n';
       return exit_code(ExitCode::kInput);
     }
@@ -84,15 +100,15 @@ int run_labelstudio(int argc, char** argv) {
     if (boxes_format == OutputFormat::kJson) {
       JsonWriter w;
       w.begin_object().key("tasks").value(static_cast<std::int64_t>(report.tasks));
-      w.key("rectangles").value(static_cast<std::int64_t>(report.rects));
+      w.key("rectangles").value(static_cast<std::int64_t>(report.rects - report.polygons));
+      w.key("polygons").value(static_cast<std::int64_t>(report.polygons));
       w.key("without_size").value(static_cast<std::int64_t>(report.without_size)).key("other_regions").begin_object();
       for (const auto& [type, n] : report.other_regions) w.key(type).value(static_cast<std::int64_t>(n));
       w.end_object().key("output").value(boxes_output.string()).end_object();
       std::cout << w.str() << '\n';
       return 0;
     }
-    std::cerr << "imdial: labelstudio boxes: " << plural(report.tasks, "task") << ", " << plural(report.rects, "rectangle")
-              << other << '\n';
+    std::cerr << "imdial: labelstudio boxes: " << plural(report.tasks, "task") << ", " << listed << other << '\n';
     return 0;
   }
   auto report = converters::labelstudio_tasks(tasks);

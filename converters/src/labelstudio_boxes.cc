@@ -8,10 +8,13 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <unordered_map>
 
+#include "imdial/formats/image.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/ordered_pool.h"
 #include "labelstudio_assemble.h"
+#include "labelstudio_images.h"
 #include "labelstudio_reader.h"
 
 namespace imdial::converters {
@@ -26,6 +29,7 @@ struct BoxesBatch {
   std::size_t listed = 0;  // rectangles
   std::size_t tasks = 0;
   std::size_t no_size = 0;
+  std::size_t polygons = 0;  // listed as their enclosing boxes
   std::map<std::string, std::size_t> other_regions;
   std::optional<Error> error;  // the listing stops here
   std::vector<Error> rejected;  // regions with impossible values: not listed, the listing goes on
@@ -51,6 +55,16 @@ std::optional<Error> impossible(const ls::Item& it, Size size) {
   if (it.rotation == 0 && !in(it.x + it.w)) return bad("x + width", it.x + it.w);
   if (it.rotation == 0 && !in(it.y + it.h)) return bad("y + height", it.y + it.h);
   return std::nullopt;
+}
+
+// The image a rectangle is drawn on, as the task's data refers to it: data[to_name] (the name
+// of the Image object, which is the data key in most configs), else data.image.
+std::string image_reference(const ls::ExportTask& task, std::string_view to_name) {
+  if (!task.json_min && !task.data_is_object) return {};
+  std::string_view s;
+  if (!to_name.empty() && task.data.at_key(to_name).get(s) == simdjson::SUCCESS) return std::string(s);
+  if (task.data.at_key("image").get(s) == simdjson::SUCCESS) return std::string(s);
+  return {};
 }
 
 // One per worker thread.
@@ -94,7 +108,7 @@ class RectangleLister {
                   const std::string& where, BoxesBatch& out) {
     items_.clear();
     ls::ReadFindings found;
-    const bool ok = reader_.rectangles(task, ann, where, items_, found);
+    const bool ok = reader_.rectangles(task, ann, where, items_, found, opt_.polygons_as_boxes);
     for (const auto& [type, n] : found.other_regions) out.other_regions[type] += n;
     if (!ok) {
       out.error = std::move(found.errors.back());
@@ -118,22 +132,36 @@ class RectangleLister {
         p->rect.prediction = ann.meta.prediction;
         if (!it.anonymous) p->rect.region = it.region;
         p->rect.from_name = std::string(it.from_name);
+        p->rect.image_ref = image_reference(task, it.to_name);
+        p->rect.polygon = it.polygon;
       }
       std::vector<std::string>& labels = p->rect.labels;
       for (const auto& l : it.labels)  // JSON_MIN lists a box's labels as they are
         if (task.json_min || std::find(labels.begin(), labels.end(), l) == labels.end()) labels.push_back(l);
       if (p->has_geometry || !it.has_geometry) continue;
-      const std::optional<Size> size = it.size ? it.size : opt_.size;
+      auto reject = [&](Error e) {
+        e.field = where + ": region " + (it.anonymous ? "#" + std::to_string(it.index) : it.region) +
+                  (e.field.empty() ? "" : ": " + e.field);
+        out.rejected.push_back(at_offset(std::move(e), file_, offset_));
+        p->rejected = true;
+      };
+      // The size: the result's, else the image's under --images, else --size.
+      std::optional<Size> size = it.size;
+      if (!size && !opt_.images_dir.empty()) {
+        auto s = size_of_image(p->rect.image_ref);
+        if (s) size = *s;
+        else if (!opt_.size) {
+          reject(s.error());
+          continue;
+        }
+      }
+      if (!size) size = opt_.size;
       if (!size) {  // no pixel size (results created through the API): counted, not printed
         p->no_size = true;
         continue;
       }
       if (auto e = impossible(it, *size)) {
-        e->field = where + ": region " + (it.anonymous ? "#" + std::to_string(it.index) : it.region) + ": " + e->field;
-        e->file = file_;
-        e->offset = offset_;
-        out.rejected.push_back(std::move(*e));
-        p->rejected = true;
+        reject(std::move(*e));
         continue;
       }
       const ls::PixelRect px = ls::percent_to_pixels(it.x, it.y, it.w, it.h, it.rotation, *size);
@@ -151,13 +179,40 @@ class RectangleLister {
         if (p.no_size && !p.rejected) ++out.no_size;
         continue;
       }
+      if (p.rect.polygon) ++out.polygons;
       out.rects.push_back(std::move(p.rect));
     }
     return true;
   }
 
+  // The decoded size of the image `reference` stands for under --images (once per file).
+  Result<Size> size_of_image(const std::string& reference) {
+    if (reference.empty())
+      return make_error("no image reference in the task's data (data.<to_name> or data.image) to look up under --images");
+    auto found = image_sizes_.find(reference);
+    if (found != image_sizes_.end()) return found->second;
+    std::string tried;
+    std::optional<std::filesystem::path> path;
+    for (const auto& c : ls::image_candidates(reference, opt_.images_dir)) {
+      std::error_code ec;
+      if (std::filesystem::is_regular_file(c, ec)) {
+        path = c;
+        break;
+      }
+      tried += (tried.empty() ? "" : ", ") + c.string();
+    }
+    Result<Size> size = make_error("image '" + reference + "' not found under --images (tried " + tried + ")");
+    if (path) {
+      auto info = read_image_info(*path);
+      if (info) size = info->size;
+      else size = make_error(info.error().str());
+    }
+    return image_sizes_.emplace(reference, std::move(size)).first->second;
+  }
+
   const BoxesOptions& opt_;
   std::string file_;
+  std::unordered_map<std::string, Result<Size>> image_sizes_;
   std::int64_t offset_ = 0;  // of the task being listed
   ls::LabelStudioReader reader_;
   std::vector<ls::Item> items_;
@@ -219,6 +274,7 @@ BoxesReport run_boxes(const std::function<Status(const ls::TaskChunkFn&)>& sourc
     report.rects += b.listed;
     report.tasks += b.tasks;
     report.without_size += b.no_size;
+    report.polygons += b.polygons;
     for (const auto& [type, n] : b.other_regions) report.other_regions[type] += n;
     std::move(b.rejected.begin(), b.rejected.end(), std::back_inserter(report.errors));
     if (b.error) {
@@ -282,6 +338,7 @@ std::string format_labelstudio_rect(const LabelStudioRect& r) {
   if (r.prediction) w.key("prediction").value(true);
   w.key("region").value(r.region);
   w.key("from_name").value(r.from_name);
+  if (r.polygon) w.key("polygon").value(true);
   w.key("labels").begin_array();
   for (const auto& l : r.labels) w.value(l);
   w.end_array();
@@ -289,6 +346,7 @@ std::string format_labelstudio_rect(const LabelStudioRect& r) {
   w.key("rotation").value(r.rotation);
   w.key("rect").begin_array().value(r.x).value(r.y).value(r.width).value(r.height).end_array();
   w.key("image").begin_array().value(r.image.width).value(r.image.height).end_array();
+  w.key("image_ref").value(r.image_ref);
   w.end_object();
   return w.take();
 }

@@ -131,13 +131,21 @@ std::vector<std::filesystem::path> image_candidates(std::string_view reference, 
       rel.push_back(p.path);
       rel.push_back(base);
       break;
-    case Parsed::Kind::kPlain:
-      if (std::filesystem::path(p.path).is_absolute()) return {std::filesystem::path(p.path)};
-      rel.push_back(p.path);
+    case Parsed::Kind::kPlain: {
+      // An absolute path is tried as it is (first, below), then under the images folder: Label
+      // Studio's own tests refer to images as "/image1".
+      std::string under = p.path;
+      under.erase(0, under.find_first_not_of('/'));
+      rel.push_back(under);
       rel.push_back(base);
       break;
+    }
   }
+  // A name without an extension ("/image1") may be the file with one.
+  if (!base.empty() && base.find('.') == std::string::npos)
+    for (const char* ext : {".png", ".jpg", ".jpeg"}) rel.push_back(base + ext);
   std::vector<std::filesystem::path> out;
+  if (p.kind == Parsed::Kind::kPlain && std::filesystem::path(p.path).is_absolute()) out.emplace_back(p.path);
   for (const std::string& r : rel) {
     if (r.empty()) continue;
     std::filesystem::path rp(r);

@@ -30,6 +30,8 @@ struct Item {
   std::string region;      // result id (kBox, kCategory); for a box without one, "#INDEX"
   bool anonymous = false;  // kBox: the export gives no id (`region` is made up)
   std::string_view from_name;  // kBox: the control; points into the task's JSON
+  std::string_view to_name;    // kBox (rectangles()): the image object it is drawn on; "" if not given
+  bool polygon = false;        // kBox (rectangles(polygons)): a polygon's enclosing box
   std::vector<std::string> labels;
   bool has_geometry = false;
   double x = 0, y = 0, w = 0, h = 0, rotation = 0;  // percent, degrees

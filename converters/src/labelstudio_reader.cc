@@ -44,15 +44,17 @@ struct ResultKeyTable {
 };
 // The keys of a result's value (and of a JSON_MIN box).
 struct ValueKeyTable {
-  enum Key { kX, kY, kWidth, kHeight, kRotation, kRectangleLabels, kLabels, kText, kChoices, kCount };
+  enum Key { kX, kY, kWidth, kHeight, kRotation, kRectangleLabels, kLabels, kText, kChoices, kPoints, kPolygonLabels,
+             kCount };
   static int slot(std::string_view key) {
     auto is = [&](std::string_view name, Key k) { return key == name ? static_cast<int>(k) : -1; };
     switch (key.size()) {
       case 1: return key[0] == 'x' ? kX : key[0] == 'y' ? kY : -1;
       case 4: return is("text", kText);
       case 5: return is("width", kWidth);
-      case 6: return key[0] == 'h' ? is("height", kHeight) : is("labels", kLabels);
+      case 6: return key[0] == 'h' ? is("height", kHeight) : key[0] == 'p' ? is("points", kPoints) : is("labels", kLabels);
       case 7: return is("choices", kChoices);
+      case 13: return is("polygonlabels", kPolygonLabels);
       case 8: return is("rotation", kRotation);
       case 15: return is("rectanglelabels", kRectangleLabels);
       default: return -1;
@@ -395,19 +397,22 @@ class LabelStudioReader::Results {
     return true;
   }
 
-  // JSON: every rectangle, whatever its control.
-  bool rectangles() {
+  // JSON: every rectangle, whatever its control, and with `polygons` every polygon as the box
+  // enclosing its points.
+  bool rectangles(bool polygons) {
     return each_result([&](std::size_t i, const ResultKeys& keys, const auto& path) {
       using K = ResultKeys::Key;
       const std::string_view type = keys.string_or_empty(K::kType);
-      if (!is_rect_type(type) && type != "labels") {
+      const bool polygon = polygons && (type == "polygonlabels" || type == "polygon");
+      if (!is_rect_type(type) && type != "labels" && !polygon) {
         if (is_region_type(type)) ++found_.other_regions[std::string(type)];
         return true;
       }
       element value;
       if (!keys.get(K::kValue, value) || !value.is_object()) return error(path() + ".value", "missing or not an object");
       Item it = box_at(i, keys.string_or_empty(K::kId), keys.string_or_empty(K::kFromName));
-      if (!box(keys, value, type, it)) return false;
+      it.to_name = keys.string_or_empty(K::kToName);
+      if (!(polygon ? polygon_box(keys, value, it) : box(keys, value, type, it))) return false;
       items_.push_back(std::move(it));
       return true;
     });
@@ -486,6 +491,46 @@ class LabelStudioReader::Results {
     element w, h;
     const bool hw = keys.get(ResultKeys::kOriginalWidth, w), hh = keys.get(ResultKeys::kOriginalHeight, h);
     return original_size(hw, w, hh, h, it, box_path);
+  }
+
+  // A polygon result as the box enclosing its points (percent, like a rectangle's x, y, width,
+  // height), its labels and the image size.
+  bool polygon_box(const ResultKeys& keys, element value, Item& it) {
+    const ValueKeys vkeys(object(value.get_object().value_unsafe()));
+    for (const auto& label_key : {std::pair{ValueKeys::kPolygonLabels, "polygonlabels"},
+                                  std::pair{ValueKeys::kLabels, "labels"}}) {
+      element l;
+      if (vkeys.get(label_key.first, l) &&
+          !strings_of(l, it.labels, [&] { return it.path() + ".value." + label_key.second; }))
+        return false;
+    }
+    element points;
+    array list;
+    if (!vkeys.get(ValueKeys::kPoints, points) || points.get(list) != simdjson::SUCCESS || list.size() == 0)
+      return error(it.path() + ".value.points", "missing, not a list or empty");
+    double lo[2] = {0, 0}, hi[2] = {0, 0};
+    std::size_t k = 0;
+    for (element p : list) {
+      array xy;
+      double v[2];
+      if (p.get(xy) != simdjson::SUCCESS || xy.size() != 2 || !xy.at(0).is_number() || !xy.at(1).is_number() ||
+          xy.at(0).get(v[0]) != simdjson::SUCCESS || xy.at(1).get(v[1]) != simdjson::SUCCESS)
+        return error(it.path() + ".value.points[" + std::to_string(k) + "]", "expected [x, y] in percent");
+      for (int a = 0; a < 2; ++a) {
+        lo[a] = k == 0 ? v[a] : std::min(lo[a], v[a]);
+        hi[a] = k == 0 ? v[a] : std::max(hi[a], v[a]);
+      }
+      ++k;
+    }
+    it.x = lo[0];
+    it.y = lo[1];
+    it.w = hi[0] - lo[0];
+    it.h = hi[1] - lo[1];
+    it.polygon = true;
+    it.has_geometry = true;
+    element w, h;
+    const bool hw = keys.get(ResultKeys::kOriginalWidth, w), hh = keys.get(ResultKeys::kOriginalHeight, h);
+    return original_size(hw, w, hh, h, it, [&] { return it.path(); });
   }
 
   // A JSON_MIN box: labels, rectangle and image size in one object.
@@ -589,9 +634,9 @@ bool LabelStudioReader::items(const ExportTask& task, const ExportAnnotation& an
 }
 
 bool LabelStudioReader::rectangles(const ExportTask& task, const ExportAnnotation& annotation, const std::string& where,
-                                   std::vector<Item>& items, ReadFindings& found) const {
+                                   std::vector<Item>& items, ReadFindings& found, bool polygons) const {
   Results r(*this, task, annotation, where, items, found);
-  return task.json_min ? r.rectangles_json_min() : r.rectangles();
+  return task.json_min ? r.rectangles_json_min() : r.rectangles(polygons);
 }
 
 }  // namespace imdial::converters::ls

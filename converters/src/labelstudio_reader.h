@@ -78,9 +78,10 @@ class LabelStudioReader {
   bool items(const ExportTask& task, const ExportAnnotation& annotation, const std::string& where,
              std::size_t errors_allowed, std::vector<Item>& items, ReadFindings& found) const;
   // Every rectangle of any control (rectanglelabels, rectangle, a `labels` item on a rectangle)
-  // as a box item; other region types are counted in found.other_regions. False on an error.
+  // as a box item, and with `polygons` every polygon (JSON exports) as its enclosing box (Item::
+  // polygon); other region types are counted in found.other_regions. False on an error.
   bool rectangles(const ExportTask& task, const ExportAnnotation& annotation, const std::string& where,
-                  std::vector<Item>& items, ReadFindings& found) const;
+                  std::vector<Item>& items, ReadFindings& found, bool polygons = false) const;
 
  private:
   class Results;  // the readers of one annotation's results (labelstudio_reader.cc)

@@ -744,6 +744,67 @@ TEST(LabelStudioBoxes, PolygonsAreCountedNotPrinted) {
   EXPECT_EQ(rep.other_regions.at("polygonlabels"), 1u);
 }
 
+TEST(LabelStudioBoxes, PolygonsAsTheirEnclosingBoxWhenAsked) {
+  BoxesOptions o;
+  o.input = kData / "json-min.json";
+  o.polygons_as_boxes = true;
+  std::vector<LabelStudioRect> rects;
+  BoxesReport rep = labelstudio_boxes(o, [&](const LabelStudioRect& x) { rects.push_back(x); });
+  ASSERT_TRUE(rep.errors.empty()) << rep.errors[0].str();
+  ASSERT_EQ(rects.size(), 1u);
+  EXPECT_EQ(rep.polygons, 1u);
+  EXPECT_TRUE(rep.other_regions.empty());
+  EXPECT_TRUE(rects[0].polygon);
+  EXPECT_EQ(rects[0].labels, (std::vector<std::string>{"Airplane"}));
+  // The three points' extremes in percent of the 128x128 image, by hand: x 42.539..-56.190..,
+  // y 48.253..-60.317.. (x * 128 / 100).
+  EXPECT_DOUBLE_EQ(rects[0].box.x1, 42.53968253968254 * 1.28);
+  EXPECT_DOUBLE_EQ(rects[0].box.y1, 48.25396825396825 * 1.28);
+  EXPECT_DOUBLE_EQ(rects[0].box.x2, 56.19047619047619 * 1.28);
+  EXPECT_DOUBLE_EQ(rects[0].box.y2, 60.317460317460316 * 1.28);
+  EXPECT_EQ(rects[0].image_ref, "/data/upload/29/example.png");
+}
+
+// Rectangles without original_width/height take the decoded size of their image under --images,
+// found as the ingest finds images (here a gs:// reference, and "/image1" without an extension).
+TEST(LabelStudioBoxes, SizesFromTheImagesUnderTheImagesFolder) {
+  BoxesOptions o;
+  o.input = kData / "imdial-export.json";
+  o.images_dir = fs::path(IMDIAL_SOURCE_DIR) / "data" / "examples" / "images";
+  std::vector<LabelStudioRect> rects;
+  BoxesReport rep = labelstudio_boxes(o, [&](const LabelStudioRect& x) { rects.push_back(x); });
+  ASSERT_TRUE(rep.errors.empty()) << rep.errors[0].str();
+  EXPECT_EQ(rep.without_size, 0u);
+  const cv::Mat desk = cv::imread((o.images_dir / "desk_0002.png").string());
+  std::size_t from_image = 0;
+  for (const auto& r : rects)
+    if (r.task == "20") {
+      EXPECT_EQ(r.image_ref, "gs://imdial-bucket/desk_0002.png");
+      EXPECT_EQ(r.image, (Size{desk.cols, desk.rows}));
+      ++from_image;
+    }
+  EXPECT_EQ(from_image, 3u);
+
+  TempDir tmp;
+  const std::string api = R"([{"id": 1, "data": {"image": "/image1"}, "annotations": [{"id": 2, "result": [)"
+                          R"({"id": "a", "type": "rectanglelabels", "from_name": "label", "to_name": "image",)"
+                          R"("value": {"x": 50, "y": 25, "width": 10, "height": 10, "rectanglelabels": ["x"]}}]}]}])";
+  rects.clear();
+  o.images_dir = tmp.path();
+  rep = labelstudio_boxes_text(api, "api.json", o, [&](const LabelStudioRect& x) { rects.push_back(x); });
+  ASSERT_EQ(rep.errors.size(), 1u);
+  EXPECT_EQ(rep.errors[0].str(), "api.json:@1: task 1: annotation 2: region a: image '/image1' not found under --images "
+                                 "(tried /image1, " + (tmp / "image1").string() + ", " + (tmp / "image1.png").string() + ", " +
+                                     (tmp / "image1.jpg").string() + ", " + (tmp / "image1.jpeg").string() + ")");
+  EXPECT_TRUE(rects.empty());
+  ASSERT_TRUE(cv::imwrite((tmp / "image1.png").string(), cv::Mat(300, 200, CV_8UC3, cv::Scalar(0, 0, 0))));
+  rep = labelstudio_boxes_text(api, "api.json", o, [&](const LabelStudioRect& x) { rects.push_back(x); });
+  ASSERT_TRUE(rep.errors.empty()) << rep.errors[0].str();
+  ASSERT_EQ(rects.size(), 1u);
+  EXPECT_EQ(rects[0].image, (Size{200, 300}));
+  EXPECT_EQ(rects[0].box, (Box{100, 75, 120, 105}));
+}
+
 TEST(LabelStudioBoxes, OurFixturesJsonMinAndPredictions) {
   BoxesReport rep;
   auto full = boxes_of(kData / "imdial-export.json", false, &rep);

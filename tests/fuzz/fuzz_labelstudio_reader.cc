@@ -3,7 +3,7 @@
 //    annotation, predictions, unknown controls skipped, rounded pixels): errors render as one
 //    line, the summary is one line, the --report JSON parses, and every record it would write
 //    formats, re-reads to the same record and formats to the same line;
-//  * labelstudio_boxes_text (with predictions and cancelled annotations), which reads through the
+//  * labelstudio_boxes_text (with predictions, cancelled annotations and polygons as boxes), which reads through the
 //    same reader: errors render as one line and every rectangle's `imdial labelstudio boxes` line
 //    is valid JSON with finite corners, x1 <= x2, y1 <= y2.
 #include <simdjson.h>
@@ -70,6 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   bopt.input = "fuzz.json";
   bopt.include_predictions = true;
   bopt.include_cancelled = true;
+  bopt.polygons_as_boxes = true;  // polygons too (their points are read only then)
   std::size_t seen = 0;
   BoxesReport boxes = labelstudio_boxes_text(text, "fuzz.json", bopt, [&](const LabelStudioRect& r) {
     ++seen;

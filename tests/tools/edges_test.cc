@@ -278,7 +278,7 @@ TEST(LabelStudioBoxes, ImpossibleValuesAreErrorsPerRegionAndOutputIsAtomic) {
   EXPECT_EQ(lines[0], "imdial: " + (dir / "export.json").string() + ":@1: task 7: annotation 70: region far: x: 5000 "
                       "outside [0, 100] percent");
   EXPECT_EQ(lines[1], "imdial: labelstudio boxes: 2 tasks, 1 rectangle, 1 rectangle without original_width/height not "
-                      "listed (give --size WxH); 1 error, nothing written");
+                      "listed (give --images DIR or --size WxH); 1 error, nothing written");
   EXPECT_EQ(slurp(dir / "old.jsonl"), "old\n");
   // With the region fixed, --size gives the API's rectangle its image.
   std::string fixed = kBoxesExport;
@@ -289,6 +289,28 @@ TEST(LabelStudioBoxes, ImpossibleValuesAreErrorsPerRegionAndOutputIsAtomic) {
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   EXPECT_EQ(ok.err, "imdial: labelstudio boxes: 2 tasks, 3 rectangles\n");
   EXPECT_EQ(count_of(slurp(dir / "boxes.jsonl"), "\n"), 3u);
+  // Each box names the image it is drawn on.
+  EXPECT_EQ(count_of(slurp(dir / "boxes.jsonl"), "\"image_ref\":\"/data/upload/1/a.png\"}"), 2u);
+  EXPECT_EQ(count_of(slurp(dir / "boxes.jsonl"), "\"image_ref\":\"/data/upload/1/b.png\"}"), 1u);
+}
+
+TEST(LabelStudioBoxes, PolygonsAreCountedOrListedAsBoxes) {
+  const std::string polygons = (fs::path(IMDIAL_TEST_DATA) / "labelstudio" / "json-min.json").string();
+  auto counted = run_imdial({"labelstudio", "boxes", polygons});
+  EXPECT_EQ(counted.exit_code, 0) << counted.err;
+  EXPECT_EQ(counted.out, "");
+  EXPECT_EQ(counted.err, "imdial: labelstudio boxes: 1 task, 0 rectangles, 1 polygonlabels (not rectangles)\n");
+  auto boxes = run_imdial({"labelstudio", "boxes", polygons, "--polygons", "bbox"});
+  EXPECT_EQ(boxes.exit_code, 0) << boxes.err;
+  EXPECT_EQ(boxes.err, "imdial: labelstudio boxes: 1 task, 0 rectangles, 1 polygon as its enclosing box\n");
+  EXPECT_EQ(boxes.out.rfind("{\"task\":\"87\",\"annotation\":\"22\",\"region\":\"qd1jIVAq1h\",\"from_name\":\"label\","
+                            "\"polygon\":true,\"labels\":[\"Airplane\"],\"box\":[54.45079365079365,",
+                            0),
+            0u)
+      << boxes.out;
+  auto bad = run_imdial({"labelstudio", "boxes", polygons, "--polygons", "hull"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--polygons"), std::string::npos) << bad.err;
 }
 
 TEST(OptionVocabulary, ReportingCommandsTakeFormatJson) {
@@ -318,7 +340,7 @@ TEST(OptionVocabulary, ReportingCommandsTakeFormatJson) {
   boxes = run_imdial({"labelstudio", "boxes", (dir / "export.json").string(), "--size", "640x480", "-o",
                       (dir / "b.jsonl").string(), "--format", "json"});
   EXPECT_EQ(boxes.exit_code, 0) << boxes.err;
-  EXPECT_EQ(boxes.out, "{\"tasks\":2,\"rectangles\":3,\"without_size\":0,\"other_regions\":{},\"output\":\"" +
+  EXPECT_EQ(boxes.out, "{\"tasks\":2,\"rectangles\":3,\"polygons\":0,\"without_size\":0,\"other_regions\":{},\"output\":\"" +
                            (dir / "b.jsonl").string() + "\"}\n");
   ASSERT_EQ(run_imdial({"train-baseline", data, "-o", (dir / "m.json").string()}).exit_code, 0);
   auto sweep = run_imdial({"sweep", data, "--modules", "baseline:" + (dir / "m.json").string(), "--lambda", "0,1",

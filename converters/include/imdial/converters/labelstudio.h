@@ -178,6 +178,8 @@ struct LabelStudioRect {
   double x = 0, y = 0, width = 0, height = 0;  // pixels, the unrotated rectangle (top-left, size)
   double rotation = 0;                          // degrees clockwise about (x, y)
   Box box;                 // axis-aligned box in the image (encloses the rotated rectangle)
+  std::string image_ref;   // the task's reference to the image (data[to_name], else data.image); "" if none
+  bool polygon = false;    // BoxesOptions::polygons_as_boxes: a polygon's enclosing box
 };
 
 struct BoxesOptions {
@@ -186,8 +188,13 @@ struct BoxesOptions {
   // Cancelled annotations (was_cancelled) are skipped, as the ingest skips them; true lists them too.
   bool include_cancelled = false;
   // The image size of rectangles whose result has no original_width/height (results made through
-  // the API); without it they are counted and not listed.
+  // the API): the decoded size of its image, looked for under `images_dir` as the ingest looks
+  // (converters/LABELSTUDIO.md, "Image references"; an error naming the region when it is not
+  // there), else `size`; without either they are counted and not listed.
+  std::filesystem::path images_dir;
   std::optional<Size> size;
+  // Polygons (JSON exports) listed as the box enclosing their points; otherwise counted only.
+  bool polygons_as_boxes = false;
   // Worker threads reading the export (0 = the hardware's, at most 8); the listing is the same.
   unsigned threads = 0;
   Status check() const;
@@ -197,6 +204,7 @@ struct BoxesReport {
   std::size_t tasks = 0;
   std::size_t rects = 0;
   std::size_t without_size = 0;  // rectangles without original_width/height (and no BoxesOptions::size)
+  std::size_t polygons = 0;      // of `rects`: polygons listed as their enclosing box (polygons_as_boxes)
   std::map<std::string, std::size_t> other_regions;  // non-rectangle results by type
   // Regions with impossible values (a size that is no image, a corner beyond it), one each with
   // task, annotation and region ids, the listing going on; then the error that stopped it, if any.
