@@ -212,4 +212,20 @@ Result<Size> parse_size(std::string_view text) {
 
 std::string format_size(Size size) { return std::to_string(size.width) + "x" + std::to_string(size.height); }
 
+ReportOutput::ReportOutput(CLI::App& app, std::string_view what) {
+  app.add_option("-o,--output", path_, "write " + std::string(what) + " to FILE (atomically) instead of stdout");
+}
+
+Status ReportOutput::open() { return to_file() ? file_.open(path_) : Status{}; }
+
+std::ostream& ReportOutput::stream() { return to_file() ? file_.stream() : std::cout; }
+
+Status ReportOutput::commit() {
+  if (!to_file()) {
+    std::cout.flush();
+    return {};
+  }
+  return file_.commit();
+}
+
 }  // namespace imdial::tools

@@ -17,6 +17,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "imdial/formats/atomic_file.h"
 #include "imdial/formats/box.h"
 #include "imdial/formats/error.h"
 
@@ -24,6 +25,25 @@ namespace imdial::tools {
 
 // The report format of the commands that take --format.
 enum class OutputFormat { kText, kJson };
+
+// Where a command's report (or its stream of lines) goes: stdout, or with `-o FILE` that file,
+// written atomically. The rule of every command (README, "Outputs"): a command whose product is
+// a file or folder requires -o; one whose product is a report or a line stream prints it and
+// takes -o to write it instead. open() comes before the work, so an output that cannot be
+// written fails first, and a command that fails leaves it as it was.
+class ReportOutput {
+ public:
+  ReportOutput(CLI::App& app, std::string_view what);  // adds -o,--output
+  Status open();
+  std::ostream& stream();
+  Status commit();  // nothing to do for stdout
+  bool to_file() const { return !path_.empty(); }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  AtomicFile file_;
+};
 
 // "imdial CMD" with the conventions of the binary (help flag, no config files).
 class CommandApp : public CLI::App {

@@ -14,7 +14,7 @@ int run_eval(int argc, char** argv) {
   eval::EvalOptions o;
   std::vector<std::string> files;
   std::string format = "text";  // the report's format has no options struct: this is its default
-  std::string efficiency, iou, output;
+  std::string efficiency, iou;
   CommandApp app("eval",
                  "Score predictions (eval/PREDICTIONS.md; runtime traces are valid predictions) against an "
                  "IM-Dial dataset: Acc@tau, upper bound per round count, communicative efficiency, with counts, "
@@ -46,7 +46,7 @@ int run_eval(int argc, char** argv) {
   app.add_flag("--lenient", o.lenient, "count malformed lines as missing predictions instead of failing (exit 1)");
   app.add_option("--viz", o.viz_dir, "write one PNG per dialogue and index.html (failures first) into DIR");
   add_option_with_default(app, "--viz-tau", o.viz_tau, "threshold that makes a dialogue a failure in --viz (default {})");
-  app.add_option("-o,--output", output, "write the report to FILE (atomically) instead of stdout");
+  ReportOutput output(app, "the report");
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   for (const auto& f : files) o.predictions.emplace_back(f);
   if (int rc = parse_if_given(app, "--efficiency", efficiency, eval::parse_hit_rule, o.efficiency); rc >= 0) return rc;
@@ -57,14 +57,11 @@ int run_eval(int argc, char** argv) {
   if (*fmt == eval::ReportFormat::kLatex && std::find(o.by.begin(), o.by.end(), "split") == o.by.end())
     o.by.push_back("split");
 
+  if (auto s = output.open(); !s) return report_error(s.error());
   eval::EvalResult result = eval::run_eval(o);
   if (!result.report) return report_errors(result.errors);
-  const std::string text = eval::render_report(*result.report, *fmt);
-  if (output.empty()) {
-    std::cout << text;
-  } else if (auto s = write_file_atomically(output, text); !s) {
-    return report_error(s.error());
-  }
+  output.stream() << eval::render_report(*result.report, *fmt);
+  if (auto s = output.commit(); !s) return report_error(s.error());
   for (const std::string& e : result.report->errors) std::cerr << "imdial: " << e << '\n';
   if (!result.report->missing.empty())
     std::cerr << "imdial: " << result.report->missing.size() << " missing predictions counted as misses (listed in the report)\n";

@@ -27,7 +27,6 @@ int run_labelstudio(int argc, char** argv) {
   bx->add_flag("--predictions", boxes.include_predictions, "include predictions");
   bx->add_flag("--include-cancelled", boxes.include_cancelled, "include cancelled annotations (was_cancelled)");
   std::string boxes_size;
-  std::filesystem::path boxes_output;
   bx->add_option("--images", boxes.images_dir, "folder of the images: the size of a rectangle without "
                                                 "original_width/height is its image's (looked up as ingest does)")
       ->check(CLI::ExistingDirectory);
@@ -37,8 +36,7 @@ int run_labelstudio(int argc, char** argv) {
   bx->add_option("--polygons", polygons, "polygons: count them (count) or list each as its enclosing box (bbox)")
       ->check(CLI::IsMember({"count", "bbox"}))
       ->capture_default_str();
-  bx->add_option("-o,--output", boxes_output, "write the JSON lines here (atomically, only when there are no errors; "
-                                              "default: stdout)");
+  ReportOutput boxes_output(*bx, "the JSON lines (only when there are no errors)");
   OutputFormat boxes_format = OutputFormat::kText;
   add_format_option(*bx, boxes_format);
 
@@ -60,7 +58,7 @@ int run_labelstudio(int argc, char** argv) {
     return 0;
   }
   if (bx->parsed()) {
-    if (boxes_format == OutputFormat::kJson && boxes_output.empty())
+    if (boxes_format == OutputFormat::kJson && !boxes_output.to_file())
       return report_error(make_error("the JSON summary needs -o FILE (stdout holds the rectangles)", "--format"));
     boxes.polygons_as_boxes = polygons == "bbox";
     if (!boxes_size.empty()) {
@@ -68,10 +66,8 @@ int run_labelstudio(int argc, char** argv) {
       if (!s) return report_error(s.error());
       boxes.size = *s;
     }
-    AtomicFile file;
-    if (!boxes_output.empty())
-      if (auto s = file.open(boxes_output); !s) return report_error(s.error());
-    std::ostream& out = boxes_output.empty() ? std::cout : file.stream();
+    if (auto s = boxes_output.open(); !s) return report_error(s.error());
+    std::ostream& out = boxes_output.stream();
     auto report = converters::labelstudio_boxes_lines(
         boxes, [&out](std::string_view lines) { out.write(lines.data(), static_cast<std::streamsize>(lines.size())); });
     out.flush();
@@ -91,12 +87,11 @@ int run_labelstudio(int argc, char** argv) {
     if (!report.errors.empty()) {
       report_errors_summarised(report.errors);
       std::cerr << "imdial: labelstudio boxes: " << plural(report.tasks, "task") << ", " << listed << other << "; "
-                << plural(report.errors.size(), "error") << (boxes_output.empty() ? "" : ", nothing written")
+                << plural(report.errors.size(), "error") << (boxes_output.to_file() ? ", nothing written" : "")
                 << '\n';
       return exit_code(ExitCode::kInput);
     }
-    if (!boxes_output.empty())
-      if (auto s = file.commit(); !s) return report_error(s.error());
+    if (auto s = boxes_output.commit(); !s) return report_error(s.error());
     if (boxes_format == OutputFormat::kJson) {
       JsonWriter w;
       w.begin_object().key("tasks").value(static_cast<std::int64_t>(report.tasks));
@@ -104,7 +99,7 @@ int run_labelstudio(int argc, char** argv) {
       w.key("polygons").value(static_cast<std::int64_t>(report.polygons));
       w.key("without_size").value(static_cast<std::int64_t>(report.without_size)).key("other_regions").begin_object();
       for (const auto& [type, n] : report.other_regions) w.key(type).value(static_cast<std::int64_t>(n));
-      w.end_object().key("output").value(boxes_output.string()).end_object();
+      w.end_object().key("output").value(boxes_output.path().string()).end_object();
       std::cout << w.str() << '\n';
       return 0;
     }

@@ -15,11 +15,14 @@ int run_stats(int argc, char** argv) {
   app.add_option("dataset", opt.inputs, "IM-Dial files")->required();
   app.add_option("--plots", opt.plots_dir, "folder for PNG charts (created)");
   app.add_format_option();
+  ReportOutput output(app, "the statistics");
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
+  if (auto s = output.open(); !s) return report_error(s.error());
   auto report = validators::run_stats(opt);
   if (!report) return report_error(report.error());
-  std::cout << (app.format() == OutputFormat::kJson ? validators::format_stats_json(report->stats) + "\n"
-                                               : validators::format_stats_text(report->stats));
+  output.stream() << (app.format() == OutputFormat::kJson ? validators::format_stats_json(report->stats) + "\n"
+                                                          : validators::format_stats_text(report->stats));
+  if (auto s = output.commit(); !s) return report_error(s.error());
   if (app.format() == OutputFormat::kText)
     for (const auto& p : report->plots) std::cout << "wrote " << p.string() << '\n';
   return 0;

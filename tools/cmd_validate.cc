@@ -68,6 +68,7 @@ int run_validate(int argc, char** argv) {
   add_option_with_default(app, "--phash-distance", opt.phash_max_distance,
                           "split-near-duplicate: largest pHash Hamming distance of 64 bits (default {})");
   app.add_flag("--list-rules", list, "print the rule catalogue and exit");
+  ReportOutput output(app, "the report");
   app.add_format_option();
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   if (list) {
@@ -77,10 +78,12 @@ int run_validate(int argc, char** argv) {
   opt.only = split_ids(only);
   opt.skip = split_ids(skip);
   opt.data_dir = data_dir();
+  if (auto s = output.open(); !s) return report_error(s.error());
   auto report = validators::validate(opt);
   if (!report) return report_error(report.error());
-  std::cout << (app.format() == OutputFormat::kJson ? validators::format_report_json(*report) + "\n"
-                                               : validators::format_report_text(*report));
+  output.stream() << (app.format() == OutputFormat::kJson ? validators::format_report_json(*report) + "\n"
+                                                          : validators::format_report_text(*report));
+  if (auto s = output.commit(); !s) return report_error(s.error());
   return exit_code(report->exit_code(opt.strict));
 }
 

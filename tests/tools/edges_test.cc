@@ -359,3 +359,30 @@ TEST(CleanNumbers, TheNoiseDetectorSeesNoise) {
 
 }  // namespace
 }  // namespace imdial
+
+namespace imdial {
+namespace {
+
+// The rule of every command: a report (or a stream of lines) goes to stdout, or with -o FILE to
+// that file instead, with the same bytes; the summary lines stay on stderr.
+TEST(OptionVocabulary, ReportsGoToStdoutOrWithOutputToTheFile) {
+  TempDir dir;
+  const std::string data = (fs::path(IMDIAL_TEST_DATA) / "edges" / "one-record.imdial.jsonl").string();
+  const std::vector<std::vector<std::string>> commands = {
+      {"validate", data}, {"stats", data}, {"validate", data, "--format", "json"}, {"stats", data, "--format", "json"}};
+  for (const auto& args : commands) {
+    auto printed = run_imdial(args);
+    ASSERT_EQ(printed.exit_code, 0) << args[0] << ": " << printed.err;
+    ASSERT_FALSE(printed.out.empty()) << args[0];
+    auto with_o = args;
+    const fs::path file = dir / (args[0] + ".out");
+    with_o.insert(with_o.end(), {"-o", file.string()});
+    auto written = run_imdial(with_o);
+    EXPECT_EQ(written.exit_code, 0) << args[0] << ": " << written.err;
+    EXPECT_EQ(written.out, "") << args[0];
+    EXPECT_TRUE(slurp(file) == printed.out) << args[0] << ": the file differs from what stdout shows";
+  }
+}
+
+}  // namespace
+}  // namespace imdial
