@@ -14,6 +14,7 @@ add_library(imdial_formats
   src/json.cc
   src/json_read.cc
   src/lines.cc
+  src/media_paths.cc
   src/ordered_pool.cc
   src/quantize.cc
   src/raster.cc

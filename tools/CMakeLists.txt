@@ -17,6 +17,7 @@ add_executable(imdial
   cmd_labelstudio.cc
   cmd_quantize.cc
   cmd_validate.cc
+  cmd_relocate.cc
   cmd_split.cc
   cmd_stats.cc
   cmd_export.cc

@@ -228,4 +228,13 @@ Status ReportOutput::commit() {
   return file_.commit();
 }
 
+void add_media_root_options(CLI::App& app, MediaRoots& roots, bool clouds) {
+  app.add_option("--image-root", roots.images,
+                 "the folder the records' relative image paths are relative to (default: the dataset file's)")
+      ->check(CLI::ExistingDirectory);
+  if (clouds)
+    app.add_option("--cloud-root", roots.clouds, "the same for cloud paths (default: --image-root)")
+        ->check(CLI::ExistingDirectory);
+}
+
 }  // namespace imdial::tools

@@ -20,11 +20,15 @@
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/box.h"
 #include "imdial/formats/error.h"
+#include "imdial/formats/media_paths.h"
 
 namespace imdial::tools {
 
 // The report format of the commands that take --format.
 enum class OutputFormat { kText, kJson };
+
+// --image-root DIR and, for the commands that open clouds, --cloud-root DIR (formats/media_paths.h).
+void add_media_root_options(CLI::App& app, MediaRoots& roots, bool clouds);
 
 // Where a command's report (or its stream of lines) goes: stdout, or with `-o FILE` that file,
 // written atomically. The rule of every command (README, "Outputs"): a command whose product is

@@ -18,6 +18,7 @@ int run_annotate(int argc, char** argv) {
                  "validated and written to DATASET atomically; stop with Ctrl-C.");
   app.add_option("dataset", opt.dataset, "the IM-Dial file to edit in place")->required();
   app.add_option("--images", opt.images_dir, "folder holding the images; nothing outside it is served")->required();
+  add_media_root_options(app, opt.roots, false);
   add_option_with_default(app, "--host", opt.host, "address to bind (default {}; any other needs --token)");
   add_option_with_default(app, "--port", opt.port, "port (default {}; 0 = any free port)");
   app.add_option("--token", opt.token, "secret the page must send with every request");

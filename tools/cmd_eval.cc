@@ -46,6 +46,7 @@ int run_eval(int argc, char** argv) {
   app.add_flag("--lenient", o.lenient, "count malformed lines as missing predictions instead of failing (exit 1)");
   app.add_option("--viz", o.viz_dir, "write one PNG per dialogue and index.html (failures first) into DIR");
   add_option_with_default(app, "--viz-tau", o.viz_tau, "threshold that makes a dialogue a failure in --viz (default {})");
+  add_media_root_options(app, o.roots, false);
   ReportOutput output(app, "the report");
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   for (const auto& f : files) o.predictions.emplace_back(f);

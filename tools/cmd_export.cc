@@ -30,6 +30,7 @@ int run_export(int argc, char** argv) {
                  "the report on stdout: text (default) or json (the manifest, export.json); ofa-tsv|jsonl: the old "
                  "spelling of --as, still taken");
   add_option_with_default(app, "--bins", opt.bins, "number of location bins (default {})");
+  add_media_root_options(app, opt.roots, false);
   app.add_flag("--clip", opt.clip,
                "clip region boxes that reach outside their image to it, and count them (default: such a box is an "
                "error naming its record)");

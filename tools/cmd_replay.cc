@@ -39,6 +39,7 @@ int run_replay(int argc, char** argv) {
                  "--dataset (the records' clouds) -> GRASPS.jsonl; or one --cloud X.pcd --box x1,y1,x2,y2.");
   app.add_option("episodes", o.episodes, "trace / prediction JSON Lines (id, box)");
   app.add_option("--dataset", o.dataset, "IM-Dial file with the records (their cloud field)");
+  add_media_root_options(app, o.roots, true);
   app.add_option("--cloud", o.cloud, "one cloud: .pcd, or a 16-bit depth .png");
   app.add_option("--box", box, "the box x1,y1,x2,y2 (pixels) for --cloud");
   const Intrinsics& d435 = grasp::kD435Intrinsics;  // what run_replay reads a depth PNG with by default

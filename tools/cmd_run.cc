@@ -19,6 +19,7 @@ int run_run(int argc, char** argv) {
                  "dataset, with module backends and a user; write one trace per dialogue (runtime/README.md).");
   app.add_option("dataset", o.dataset, "IM-Dial dataset (JSON Lines)")->required();
   app.add_option("--modules", o.modules, "process:CMD | recorded:FILE | baseline:MODEL.json")->required();
+  add_media_root_options(app, o.roots, false);
   add_user_options(app, o.user, o.oracle_hint, runtime::user_names());
   app.add_option("--method", method,
                  choices_help("prograsp (default) | silent | literal | aint-only | gdh | random-pick (the paper's Random)",

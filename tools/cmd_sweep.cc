@@ -21,6 +21,7 @@ int run_sweep(int argc, char** argv) {
                  "DIR/sweep.png: Acc@tau against lambda per T, with each T's upper bound (the paper's Figure 4).");
   app.add_option("dataset", o.dataset, "IM-Dial dataset (JSON Lines)")->required();
   app.add_option("--modules", o.modules, "process:CMD | recorded:FILE | baseline:MODEL.json (one backend per job)")->required();
+  add_media_root_options(app, o.roots, false);
   add_option_with_default(app, "--lambda", lambdas, "START:STOP:STEP or a list (default {})");
   add_option_with_default(app, "--rounds,-T", rounds, "round counts (default {})");
   add_option_with_default(app, "--jobs,-j", o.jobs, "parallel jobs (default {})");

@@ -59,6 +59,7 @@ int run_validate(int argc, char** argv) {
                  "reported. Exit 0 clean, 1 errors (or warnings with --strict), 2 unreadable input.");
   app.add_option("dataset", opt.inputs, "IM-Dial files, validated together (ids and splits across files)");
   app.add_flag("--images", opt.images, "open the images: existence, sha256, size, near-duplicates across splits");
+  add_media_root_options(app, opt.roots, false);
   app.add_flag("--strict", opt.strict, "warnings count: exit 1 when there are any");
   // Taken as one string each and split here: a vector option would swallow the DATASET after it.
   std::string only, skip;
@@ -78,6 +79,7 @@ int run_validate(int argc, char** argv) {
   opt.only = split_ids(only);
   opt.skip = split_ids(skip);
   opt.data_dir = data_dir();
+  if (!opt.roots.images.empty()) opt.images = true;  // a root is given to open the images
   if (auto s = output.open(); !s) return report_error(s.error());
   auto report = validators::validate(opt);
   if (!report) return report_error(report.error());

@@ -17,6 +17,7 @@ constexpr Command kCommands[] = {
     {"dequantize", "<bin_k> tokens -> box, or boxes from a dataset's quantised view", &run_dequantize},
     {"validate", "check a dataset against the rule catalogue (validators/RULES.md)", &run_validate},
     {"split", "split a dataset by image into train/val/test files and a manifest", &run_split},
+    {"relocate", "rewrite a dataset's image and cloud paths for a new location", &run_relocate},
     {"stats", "dataset statistics and charts (categories, candidates, rounds, lengths, boxes)", &run_stats},
     {"export", "training files for VG, Q-gen, A-int and the eval file (OFA TSV or JSON Lines)", &run_export},
     {"eval", "score predictions or traces: Acc@tau, upper bound, interactions, intervals, tables", &run_eval},

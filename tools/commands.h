@@ -29,6 +29,7 @@ int run_quantize(int argc, char** argv);
 int run_dequantize(int argc, char** argv);
 int run_validate(int argc, char** argv);
 int run_split(int argc, char** argv);
+int run_relocate(int argc, char** argv);
 int run_stats(int argc, char** argv);
 int run_export(int argc, char** argv);
 int run_eval(int argc, char** argv);

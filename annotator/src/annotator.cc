@@ -169,6 +169,7 @@ Reply error_reply(int status, const std::string& message) {
 struct Store::State {
   fs::path dataset;
   fs::path images_root;
+  MediaRoots roots;  // --image-root: where the records' image paths resolve
   validators::Lexicon lexicon;
   validators::ValidateOptions vopt;
   validators::RuleSelection selection;
@@ -185,7 +186,12 @@ struct Store::State {
   void check_editable(std::size_t i) {
     const Record& r = records[i];
     std::string why;
-    fs::path image = resolve_relative(dataset, r.image.file);
+    if (auto found = check_image_file(dataset, r, roots); !found) {
+      urls[i].clear();
+      not_editable[i] = found.error().message;
+      return;
+    }
+    fs::path image = image_path(dataset, r.image.file, roots);
     std::error_code ec;
     fs::path c = fs::weakly_canonical(image, ec);
     fs::path rel = ec ? fs::path() : c.lexically_relative(images_root);
@@ -245,10 +251,12 @@ struct Store::State {
 Store::Store() : s_(std::make_unique<State>()) {}
 Store::~Store() = default;
 
-Result<std::unique_ptr<Store>> Store::open(const fs::path& dataset, const fs::path& images_dir, const fs::path& data_dir) {
+Result<std::unique_ptr<Store>> Store::open(const fs::path& dataset, const fs::path& images_dir, const fs::path& data_dir,
+                                           const MediaRoots& roots) {
   std::unique_ptr<Store> store(new Store());
   State& s = *store->s_;
   s.dataset = dataset;
+  s.roots = roots;
   std::error_code ec;
   s.images_root = fs::canonical(images_dir, ec);
   if (ec || !fs::is_directory(s.images_root)) {

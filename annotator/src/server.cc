@@ -228,7 +228,7 @@ Result<std::unique_ptr<AnnotatorServer>> AnnotatorServer::create(const AnnotateO
   auto impl = std::make_unique<Impl>();
   impl->options = options;
   if (auto s = impl->load_static(); !s) return s.error();
-  auto store = Store::open(options.dataset, options.images_dir, options.data_dir);
+  auto store = Store::open(options.dataset, options.images_dir, options.data_dir, options.roots);
   if (!store) return store.error();
   impl->store = std::move(*store);
   impl->routes();

@@ -25,7 +25,7 @@ struct Reply {
 class Store {
  public:
   static Result<std::unique_ptr<Store>> open(const std::filesystem::path& dataset, const std::filesystem::path& images_dir,
-                                             const std::filesystem::path& data_dir);
+                                             const std::filesystem::path& data_dir, const MediaRoots& roots = {});
   ~Store();
 
   std::size_t size() const;

@@ -433,7 +433,11 @@ ExportReport export_dataset(const ExportOptions& o) {
     }
     // After an error nothing will be written: only look for more errors.
     if (examples.empty() || !report.errors.empty() || !reader.errors().empty()) return true;
-    const std::filesystem::path image = resolve_relative(o.dataset, rec.image.file);
+    if (auto s = check_image_file(o.dataset, rec, o.roots); !s) {
+      report.errors.push_back(at_line(s.error(), o.dataset.string(), line));
+      return true;
+    }
+    const std::filesystem::path image = image_path(o.dataset, rec.image.file, o.roots);
     std::shared_ptr<const std::string> base64;
     std::string image_path;
     if (tsv) {

@@ -32,6 +32,8 @@ Status EvalOptions::check() const {
   if (!compare.empty() && (compare.size() != 2 || compare[0] == compare[1]))
     return make_error("needs two different method names A,B", "--compare");
   if (!(viz_tau > 0 && viz_tau <= 1)) return make_error("must be in (0, 1]", "--viz-tau");
+  if (!roots.images.empty() && viz_dir.empty())
+    return make_error("only --viz opens the images: give --viz DIR, or leave --image-root out", "--image-root");
   if (!labels.empty() && labels.size() != predictions.size())
     return make_error(std::to_string(labels.size()) + " labels for " + std::to_string(predictions.size()) +
                           " predictions files (one each)",

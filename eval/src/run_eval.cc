@@ -125,6 +125,7 @@ EvalResult run_eval(const EvalOptions& o) {
     VizOptions v;
     v.dir = o.viz_dir;
     v.dataset_file = o.dataset;
+    v.roots = o.roots;
     v.tau = o.viz_tau;
     auto viz = write_viz(data.records, predictions, *result.report, v);
     if (!viz) {

@@ -78,7 +78,8 @@ Result<VizSummary> write_viz(const std::vector<Record>& records, const std::vect
   std::map<std::string, cv::Mat> image_cache;  // several methods share an image
   for (const Job& job : jobs) {
     const Record& rec = *job.record;
-    const std::filesystem::path image_path = resolve_relative(o.dataset_file, rec.image.file);
+    if (auto s = check_image_file(o.dataset_file, rec, o.roots); !s) return s.error();
+    const std::filesystem::path image_path = imdial::image_path(o.dataset_file, rec.image.file, o.roots);
     cv::Mat img;
     if (auto c = image_cache.find(image_path.string()); c != image_cache.end()) {
       img = c->second.clone();

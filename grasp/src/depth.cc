@@ -67,8 +67,8 @@ Result<OrganizedCloud> read_depth_png(const std::filesystem::path& path, const I
 }
 
 Result<OrganizedCloud> load_cloud(const CloudRef& ref, const std::filesystem::path& dataset_file,
-                                  const std::filesystem::path& color_image) {
-  const auto path = resolve_relative(dataset_file, ref.file);
+                                  const std::filesystem::path& color_image, const MediaRoots& roots) {
+  const auto path = cloud_path(dataset_file, ref.file, roots);
   if (ref.format == CloudFormat::kPcd) return read_pcd(path);
   if (!ref.intrinsics || !ref.depth_scale) {
     Error e = make_error("depth16-png needs intrinsics and depth_scale", "cloud");

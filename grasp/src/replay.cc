@@ -195,6 +195,9 @@ Status ReplayOptions::check() const {
         fault && fault->inverted)
       return make_error(to_string(*box) + ": " + fault->message, "--box");
   if (!single && dataset.empty()) return make_error("EPISODES need --dataset (the IM-Dial file with the records' clouds)", "--dataset");
+  if (single && !(roots.images.empty() && roots.clouds.empty()))
+    return make_error("a root is for the dataset's relative paths; --cloud is a path of its own",
+                      roots.images.empty() ? "--cloud-root" : "--image-root");
   if (!(depth_scale > 0)) return make_error("must be > 0", "--depth-scale");
   return og.check();
 }
@@ -337,14 +340,15 @@ Result<ReplaySummary> run_replay(const ReplayOptions& opt) {
         ++sum.failed;
         continue;
       }
-      const auto key = resolve_relative(opt.dataset, rec.cloud->file).string();
+      const auto key = cloud_path(opt.dataset, rec.cloud->file, opt.roots).string();
       auto c = cache.find(key);
       if (c == cache.end()) {
-        const auto color = resolve_relative(opt.dataset, rec.image.file);
+        const auto color = image_path(opt.dataset, rec.image.file, opt.roots);
         std::error_code ec;
         auto cloud = load_cloud(*rec.cloud, opt.dataset,
                                 rec.cloud->format == CloudFormat::kDepth16Png && std::filesystem::is_regular_file(color, ec) ? color
-                                                                                                                            : std::filesystem::path{});
+                                                                                                                            : std::filesystem::path{},
+                                opt.roots);
         if (!cloud) {
           cloud_missing("cloud: " + cloud.error().str());
           continue;

@@ -70,10 +70,10 @@ double DialogueOptions::effective_lambda() const {
   return lambda;
 }
 
-Scene make_scene(const Record& record, const std::filesystem::path& dataset_file) {
+Scene make_scene(const Record& record, const std::filesystem::path& dataset_file, const MediaRoots& roots) {
   Scene s;
   s.id = record.id;
-  s.image = record.image.file.empty() ? std::string() : resolve_relative(dataset_file, record.image.file).string();
+  s.image = record.image.file.empty() ? std::string() : image_path(dataset_file, record.image.file, roots).string();
   s.size = record.image.size();
   for (const Region& r : record.regions) s.regions.push_back({r.box, r.category});
   return s;

@@ -110,6 +110,8 @@ const std::string& question_of(const std::vector<ModuleCall>& calls, std::size_t
   return done[static_cast<std::size_t>(c.question_from->call)].questions[static_cast<std::size_t>(c.question_from->box)];
 }
 
+bool backend_reads_images(std::string_view spec) { return spec.starts_with("process:"); }
+
 Result<std::unique_ptr<ModuleBackend>> open_backend(std::string_view spec, const BackendOptions& options) {
   const auto colon = spec.find(':');
   const std::string kind(spec.substr(0, colon));

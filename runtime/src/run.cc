@@ -3,6 +3,7 @@
 #include "imdial/eval/score.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/media_paths.h"
 
 namespace imdial::runtime {
 
@@ -40,6 +41,10 @@ Result<RunSummary> run(const RunOptions& o) {
     AtomicFile probe;
     if (auto s = probe.open(o.draw); !s) return s.error();
   }
+  if (backend_reads_images(o.modules) || !o.draw.empty())
+    for (const Record* r : records)
+      if (auto s = check_image_file(o.dataset, *r, o.roots); !s)
+        return file_error(o.dataset.string(), s.error().message, s.error().field);
   auto opened = open_backend(o.modules, {.timeout_seconds = o.timeout_seconds});
   if (!opened) return opened.error();
   std::unique_ptr<ModuleBackend> backend = std::move(*opened);
@@ -61,7 +66,7 @@ Result<RunSummary> run(const RunOptions& o) {
   std::string out;
   std::optional<Trace> last;
   for (const Record* r : records) {
-    const Scene scene = make_scene(*r, o.dataset);
+    const Scene scene = make_scene(*r, o.dataset, o.roots);
     auto trace = run_dialogue(*r, scene, *backend, user->get(), o.dialogue);
     if (!trace) {
       (void)backend->close();
@@ -85,7 +90,7 @@ Result<RunSummary> run(const RunOptions& o) {
     if (auto s = record_file.commit(); !s) return s.error();
   if (!o.draw.empty() && last) {
     const Record& r = *records.front();
-    if (auto s = draw_trace(*last, r, resolve_relative(o.dataset, r.image.file), o.draw); !s) return s.error();
+    if (auto s = draw_trace(*last, r, image_path(o.dataset, r.image.file, o.roots), o.draw); !s) return s.error();
   }
   return summary;
 }

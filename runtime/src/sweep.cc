@@ -9,6 +9,7 @@
 #include "imdial/eval/score.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/json.h"
 
 namespace imdial::runtime {
@@ -62,6 +63,10 @@ Result<std::vector<SweepRow>> sweep(const SweepOptions& o) {
   if (auto s = o.check(); !s) return s.error();
   auto data = read_imdial_file(o.dataset);
   if (!data.ok()) return data.errors.front();
+  if (backend_reads_images(o.modules))
+    for (const Record& r : data.records)
+      if (auto s = check_image_file(o.dataset, r, o.roots); !s)
+        return file_error(o.dataset.string(), s.error().message, s.error().field);
   std::error_code ec;
   std::filesystem::create_directories(o.output_dir, ec);
   if (ec) return make_error("cannot create " + o.output_dir.string() + ": " + ec.message());
@@ -98,7 +103,7 @@ Result<std::vector<SweepRow>> sweep(const SweepOptions& o) {
       std::int64_t hits = 0, bound = 0, n = 0;
       std::optional<Error> err;
       for (const Record& r : data.records) {
-        auto t = run_dialogue(r, make_scene(r, o.dataset), **backend, user.get(), d);
+        auto t = run_dialogue(r, make_scene(r, o.dataset, o.roots), **backend, user.get(), d);
         if (!t) {
           err = t.error();
           break;

@@ -567,6 +567,7 @@ TEST(ExportExamples, OmissionsAreCountedAndReported) {
   Record r = two_round_record();
   r.rounds[1].candidates.clear();  // nothing for VG to predict after round 2
   spit(tmp / "d.imdial.jsonl", format_imdial_record(r) + "\n");
+  spit(tmp / r.image.file, "the JSON Lines rows name the image: it must exist");
   ExportOptions o = options_for(tmp / "d.imdial.jsonl", tmp / "out");
   o.format = ExportFormat::kJsonl;
   ExportReport rep = export_dataset(o);

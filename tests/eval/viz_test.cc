@@ -82,7 +82,7 @@ TEST(Viz, MissingImageIsAnErrorNamingTheRecord) {
   v.dataset_file = dir / "nowhere/val.jsonl";
   auto s = write_viz(recs, preds, *r.report, v);
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.error().str().find("record 'a': cannot read image"), std::string::npos) << s.error().str();
+  EXPECT_NE(s.error().str().find("record 'a': image 'images/scene.png' not found at"), std::string::npos) << s.error().str();
   EXPECT_NE(s.error().str().find("nowhere/images/scene.png"), std::string::npos) << s.error().str();
 }
 

@@ -6,6 +6,7 @@ imdial_test(test_formats
   imdial_reader_test.cc
   atomic_file_test.cc
   input_file_test.cc
+  media_paths_test.cc
   hash_test.cc
   lines_test.cc
   chart_test.cc

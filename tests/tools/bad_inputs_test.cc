@@ -64,7 +64,8 @@ TEST_P(BadInput, GivesItsOneLineErrorsAndExitTwo) {
   auto r = testing::run_imdial(args);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   std::string expected;
-  for (std::size_t i = 1; i < lines.size(); ++i) expected += replace_all(lines[i], "{input}", c.input.string()) + "\n";
+  for (std::size_t i = 1; i < lines.size(); ++i)
+    expected += replace_all(replace_all(lines[i], "{input}", c.input.string()), "{data}", kBad.parent_path().string()) + "\n";
   EXPECT_EQ(r.err, expected);
   EXPECT_FALSE(fs::exists(out)) << "an output was written for bad input";
   EXPECT_EQ(testing::snapshot(kBad.parent_path()), before) << "the command wrote under tests/data";

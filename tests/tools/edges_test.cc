@@ -386,3 +386,79 @@ TEST(OptionVocabulary, ReportsGoToStdoutOrWithOutputToTheFile) {
 
 }  // namespace
 }  // namespace imdial
+
+namespace imdial {
+namespace {
+
+// A dataset copied away from its files: every command that needs the pixels says so in one line
+// (and how to point at them), --image-root points at them, and `imdial relocate` rewrites the
+// paths for the new place.
+TEST(DatasetsThatMove, RootsOrRelocateAndNeverASilentMiss) {
+  TempDir dir;
+  fs::create_directories(dir / "made");
+  fs::create_directories(dir / "moved" / "deeper");
+  const std::string made = (dir / "made" / "d.imdial.jsonl").string();
+  const std::string moved = (dir / "moved" / "deeper" / "d.imdial.jsonl").string();
+  ASSERT_EQ(run_imdial({"ingest", "labelstudio", kExport, "-o", made, "--images", (kSample / "images").string()}).exit_code, 0);
+  fs::copy_file(made, moved);
+  const std::string root = (dir / "made").string();
+
+  // validate: clean without --images (the paths are not opened), image-missing with them.
+  EXPECT_EQ(run_imdial({"validate", moved}).exit_code, 0);
+  auto images = run_imdial({"validate", moved, "--images"});
+  EXPECT_EQ(images.exit_code, 1);
+  EXPECT_EQ(count_of(images.out, "[image-missing]"), 50u) << images.out;
+  auto rooted = run_imdial({"validate", moved, "--image-root", root});
+  EXPECT_EQ(rooted.exit_code, 0) << rooted.out;
+  EXPECT_NE(rooted.out.find("clean"), std::string::npos) << rooted.out;
+
+  // export needs the pixels: one line naming the record and the way out, nothing written.
+  auto exported = run_imdial({"export", "vg", moved, "-o", (dir / "ex").string()});
+  EXPECT_EQ(exported.exit_code, 2);
+  EXPECT_EQ(lines_of(exported.err)[0].rfind("imdial: " + moved + ":1: image.file: record 'ls-40': image '", 0), 0u)
+      << exported.err;
+  EXPECT_NE(exported.err.find("give --image-root DIR where they are now, or rewrite them with `imdial relocate`"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "ex"));
+  EXPECT_EQ(run_imdial({"export", "vg", moved, "-o", (dir / "ex").string(), "--image-root", root}).exit_code, 0);
+
+  // run with process modules (they get the image path): checked before the first dialogue.
+  const std::string model = (dir / "m.json").string();
+  ASSERT_EQ(run_imdial({"train-baseline", made, "-o", model}).exit_code, 0);
+  const std::string server = "process:" + testing::shell_quote(IMDIAL_BINARY) + " module-server --backend baseline:" + model;
+  auto ran = run_imdial({"run", moved, "--modules", server, "-o", (dir / "t.jsonl").string()});
+  EXPECT_EQ(ran.exit_code, 2);
+  EXPECT_EQ(ran.err.rfind("imdial: " + moved + ": image.file: record 'ls-40': image '", 0), 0u) << ran.err;
+  EXPECT_FALSE(fs::exists(dir / "t.jsonl"));
+  auto ran_rooted = run_imdial({"run", moved, "--modules", server, "-o", (dir / "t.jsonl").string(), "--image-root", root});
+  EXPECT_EQ(ran_rooted.exit_code, 0) << ran_rooted.err;
+
+  // replay: every episode says its cloud is missing; with the root, the clouds are found.
+  spit(dir / "episodes.jsonl", "{\"id\":\"ls-40\",\"box\":[202,226,340,403]}\n");
+  auto replayed = run_imdial({"replay", (dir / "episodes.jsonl").string(), "--dataset", moved});
+  EXPECT_EQ(replayed.exit_code, 1);
+  EXPECT_NE(replayed.out.find("\"failure\":\"cloud_missing\""), std::string::npos) << replayed.out;
+  auto replay_rooted = run_imdial({"replay", (dir / "episodes.jsonl").string(), "--dataset", moved, "--image-root", root});
+  EXPECT_EQ(replay_rooted.exit_code, 0) << replay_rooted.err;
+  EXPECT_EQ(replay_rooted.out.find("cloud_missing"), std::string::npos) << replay_rooted.out;
+
+  // relocate: without the root it cannot find the files; with it, the result validates with images.
+  const std::string fixed = (dir / "moved" / "deeper" / "fixed.imdial.jsonl").string();
+  auto refused = run_imdial({"relocate", moved, "-o", fixed});
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_FALSE(fs::exists(fixed));
+  auto relocated = run_imdial({"relocate", moved, "-o", fixed, "--image-root", root});
+  EXPECT_EQ(relocated.exit_code, 0) << relocated.err;
+  EXPECT_EQ(relocated.out, "wrote 50 records to " + fixed + "\n");
+  auto clean = run_imdial({"validate", fixed, "--images"});
+  EXPECT_EQ(clean.exit_code, 0) << clean.out;
+  EXPECT_EQ(run_imdial({"replay", (dir / "episodes.jsonl").string(), "--dataset", fixed}).exit_code, 0);
+
+  // A root where nothing opens images is refused, not ignored.
+  auto pointless = run_imdial({"eval", (dir / "t.jsonl").string(), "--dataset", moved, "--image-root", root});
+  EXPECT_EQ(pointless.exit_code, 2);
+  EXPECT_EQ(pointless.err, "imdial: --image-root: only --viz opens the images: give --viz DIR, or leave --image-root out\n");
+}
+
+}  // namespace
+}  // namespace imdial

@@ -44,7 +44,7 @@ constexpr Rule kRules[] = {
     {"duplicate-region", S::kWarning, "two regions of one candidate set are the same or overlap with IoU > 0.95",
      "remove the duplicate from the candidate set"},
     {"image-missing", S::kError, "the image file does not exist or cannot be decoded",
-     "fix image.file (relative to the dataset file) or restore the image", true},
+     "fix image.file (relative to the dataset file), restore the image, or give --image-root DIR where the images are now", true},
     {"image-sha256", S::kError, "the image file's sha256 differs from image.sha256",
      "the file changed since it was recorded: restore it, or re-record the hash", true},
     {"image-size", S::kError, "the decoded image's size differs from image.width x image.height",

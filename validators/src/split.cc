@@ -11,6 +11,7 @@
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/hash.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/input_file.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/text.h"
@@ -42,11 +43,7 @@ std::string output_name(Split s) { return std::string(to_string(s)) + ".imdial.j
 // re-based so the split files find the same images.
 std::string rebase(const std::filesystem::path& input, const std::filesystem::path& out_dir, const std::string& ref) {
   if (ref.empty() || std::filesystem::path(ref).is_absolute()) return ref;
-  std::error_code ec;
-  const auto target = std::filesystem::absolute(resolve_relative(input, ref), ec).lexically_normal();
-  const auto base = std::filesystem::absolute(out_dir, ec).lexically_normal();
-  auto rel = target.lexically_relative(base);
-  return rel.empty() ? target.string() : rel.generic_string();
+  return path_from(out_dir, resolve_relative(input, ref));
 }
 
 Result<std::vector<std::string>> read_category_file(const std::filesystem::path& path) {

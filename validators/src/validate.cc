@@ -289,7 +289,7 @@ void Checker::check_images() {
   std::map<std::filesystem::path, Result<ImageInfo>> cache;
   for (std::size_t i = 0; i < d_.records.size(); ++i) {
     const Record& r = d_.records[i];
-    const auto path = resolve_relative(d_.file_of(i), r.image.file).lexically_normal();
+    const auto path = image_path(d_.file_of(i), r.image.file, o_.roots).lexically_normal();
     image_path_[i] = path;
     auto it = cache.find(path);
     if (it == cache.end()) it = cache.emplace(path, read_image_info(path)).first;

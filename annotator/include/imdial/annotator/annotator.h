@@ -21,6 +21,7 @@
 #include <string>
 
 #include "imdial/formats/error.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/record.h"
 
 namespace imdial::annotator {
@@ -28,6 +29,7 @@ namespace imdial::annotator {
 struct AnnotateOptions {
   std::filesystem::path dataset;     // the IM-Dial file edited in place
   std::filesystem::path images_dir;  // every image served must lie inside (after resolving symlinks)
+  MediaRoots roots;                  // --image-root: where the records' image paths resolve
   std::string host = "127.0.0.1";
   int port = 8080;                   // 0 = any free port (tests)
   std::string token;                 // required unless host is a loopback address

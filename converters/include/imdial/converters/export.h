@@ -23,6 +23,7 @@
 
 #include "imdial/converters/export_prompts.h"
 #include "imdial/formats/error.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/quantize.h"
 #include "imdial/formats/record.h"
 
@@ -50,6 +51,7 @@ std::string split_file_stem(Split split);
 struct ExportOptions {
   std::filesystem::path dataset;     // IM-Dial file
   std::filesystem::path output_dir;  // created when missing
+  MediaRoots roots;                  // --image-root: where relative image paths resolve
   std::vector<ExportModule> modules{kAllExportModules.begin(), kAllExportModules.end()};
   ExportFormat format = ExportFormat::kOfaTsv;
   int bins = 1000;

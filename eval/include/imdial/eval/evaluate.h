@@ -15,6 +15,7 @@
 #include "imdial/eval/score.h"
 #include "imdial/eval/stats.h"
 #include "imdial/formats/error.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/record.h"
 
 namespace imdial::eval {
@@ -48,6 +49,7 @@ struct EvalOptions {
   std::vector<std::filesystem::path> grasps;
   bool lenient = false;          // malformed lines count as missing instead of failing the run
   std::filesystem::path viz_dir; // --viz DIR; empty = none
+  MediaRoots roots;              // --image-root: where --viz finds the images
   double viz_tau = 0.5;          // the threshold that decides "failure" in the viz index
   Status check() const;
 };

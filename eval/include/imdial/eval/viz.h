@@ -8,6 +8,7 @@
 
 #include "imdial/eval/evaluate.h"
 #include "imdial/eval/predictions.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/record.h"
 
 namespace imdial::eval {
@@ -15,6 +16,7 @@ namespace imdial::eval {
 struct VizOptions {
   std::filesystem::path dir;
   std::filesystem::path dataset_file;  // images are resolved relative to it
+  MediaRoots roots;                    // or under --image-root
   double tau = 0.5;                    // a dialogue is a failure when the prediction misses at tau
 };
 

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "imdial/formats/error.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/record.h"
 
 namespace imdial::grasp {
@@ -77,9 +78,10 @@ Result<OrganizedCloud> read_depth_png(const std::filesystem::path& path, const I
 OrganizedCloud cloud_from_depth(const std::vector<std::uint16_t>& depth, int width, int height,
                                 const Intrinsics& intrinsics, double depth_scale);
 
-// A record's cloud (CloudRef), relative paths resolved against the dataset file.
+// A record's cloud (CloudRef), relative paths resolved against the dataset file's folder, or
+// under roots.clouds / roots.images (--cloud-root, --image-root).
 Result<OrganizedCloud> load_cloud(const CloudRef& ref, const std::filesystem::path& dataset_file,
-                                  const std::filesystem::path& color_image = {});
+                                  const std::filesystem::path& color_image = {}, const MediaRoots& roots = {});
 
 // Pinhole intrinsics of an organized cloud, by least squares on u = fx x/z + cx and v = fy y/z + cy
 // over its valid points (clouds from PCD files carry none). Unset when too few points.

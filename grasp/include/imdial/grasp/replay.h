@@ -38,6 +38,7 @@ Accuracy score(const OgResult& result, const LabelledObject& truth, double succe
 struct ReplayOptions {
   std::filesystem::path episodes;  // trace / prediction JSON Lines (id, box)
   std::filesystem::path dataset;   // IM-Dial file holding the records (their `cloud`)
+  MediaRoots roots;                // --image-root, --cloud-root: where their files resolve
   std::filesystem::path cloud;     // or: one cloud (.pcd, or a depth PNG with --intrinsics)
   std::optional<Box> box;          //     and one box
   std::optional<Intrinsics> intrinsics;  // for a depth PNG given with --cloud

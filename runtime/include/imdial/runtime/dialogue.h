@@ -21,6 +21,7 @@
 #include "imdial/eval/score.h"
 #include "imdial/formats/box.h"
 #include "imdial/formats/error.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/record.h"
 #include "imdial/runtime/modules.h"
 #include "imdial/runtime/users.h"
@@ -90,7 +91,7 @@ struct Trace {
 };
 
 // The scene modules see for a record (image path resolved against the dataset file).
-Scene make_scene(const Record& record, const std::filesystem::path& dataset_file);
+Scene make_scene(const Record& record, const std::filesystem::path& dataset_file, const MediaRoots& roots = {});
 
 // Runs one dialogue. `user` may be null for silent and gdh.
 Result<Trace> run_dialogue(const Record& record, const Scene& scene, ModuleBackend& modules, User* user,

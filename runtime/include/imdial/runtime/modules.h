@@ -122,6 +122,10 @@ struct BackendOptions {
 // SPEC: "process:CMD" (CMD run by /bin/sh, speaking runtime/PROTOCOL.md), "recorded:FILE" (replay),
 // "baseline:MODEL.json" (the built-in model of `imdial train-baseline`).
 Result<std::unique_ptr<ModuleBackend>> open_backend(std::string_view spec, const BackendOptions& options = {});
+// True when the modules of `spec` open the scene's image (a process module is given its path;
+// the recorded and baseline ones never look at pixels): run and sweep then check every record's
+// image before the first call, so a missing one is an error up front, not mid-dialogue.
+bool backend_reads_images(std::string_view spec);
 
 // Wraps a backend and keeps every trip; save() writes them (atomically) as a file that
 // `recorded:FILE` replays exactly.

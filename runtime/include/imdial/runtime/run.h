@@ -14,6 +14,7 @@ namespace imdial::runtime {
 
 struct RunOptions {
   std::filesystem::path dataset;
+  MediaRoots roots;                   // --image-root: where the images resolve
   std::string modules;                // backend SPEC (modules.h)
   std::string user = "oracle";        // oracle | dataset | terminal
   bool oracle_hint = false;

@@ -15,6 +15,7 @@ namespace imdial::runtime {
 
 struct SweepOptions {
   std::filesystem::path dataset;
+  MediaRoots roots;               // --image-root: where the images resolve
   std::string modules;            // backend SPEC; each job opens its own backend
   std::string user = "oracle";    // oracle | dataset
   bool oracle_hint = false;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "imdial/formats/error.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/validators/dataset.h"
 #include "imdial/validators/lexicon.h"
 #include "imdial/validators/rules.h"
@@ -18,6 +19,7 @@ namespace imdial::validators {
 struct ValidateOptions {
   std::vector<std::filesystem::path> inputs;  // validated together (cross-split rules, ids)
   bool images = false;                        // run the rules that open image files
+  MediaRoots roots;                           // --image-root: where relative image paths resolve
   bool strict = false;                        // warnings count towards exit 1
   std::vector<std::string> only;              // rule ids; empty = all
   std::vector<std::string> skip;              // rule ids

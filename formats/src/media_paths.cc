@@ -1,0 +1,72 @@
+#include "imdial/formats/media_paths.h"
+
+#include "imdial/formats/imdial_io.h"
+
+namespace imdial {
+namespace {
+
+std::filesystem::path under(const std::filesystem::path& dataset_file, const std::string& file,
+                            const std::filesystem::path& root) {
+  std::filesystem::path p(file);
+  if (p.is_absolute() || root.empty()) return resolve_relative(dataset_file, file);
+  return root / p;
+}
+
+Status check_file(const std::filesystem::path& resolved, const Record& record, const std::string& stored,
+                  const char* kind, const char* field, const char* option, bool root_given) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(resolved, ec)) return {};
+  std::string m = "record '" + record.id + "': " + kind + " '" + stored + "' not found at " + resolved.string();
+  if (!std::filesystem::path(stored).is_absolute())
+    m += root_given ? std::string(" (under ") + option + ")"
+                    : std::string(" (relative paths are relative to the dataset's folder: give ") + option +
+                          " DIR where they are now, or rewrite them with `imdial relocate`)";
+  return make_error(std::move(m), field);
+}
+
+}  // namespace
+
+std::filesystem::path image_path(const std::filesystem::path& dataset_file, const std::string& file,
+                                 const MediaRoots& roots) {
+  return under(dataset_file, file, roots.images);
+}
+
+std::filesystem::path cloud_path(const std::filesystem::path& dataset_file, const std::string& file,
+                                 const MediaRoots& roots) {
+  return under(dataset_file, file, roots.clouds.empty() ? roots.images : roots.clouds);
+}
+
+Status check_image_file(const std::filesystem::path& dataset_file, const Record& record, const MediaRoots& roots) {
+  return check_file(image_path(dataset_file, record.image.file, roots), record, record.image.file, "image", "image.file",
+                    "--image-root", !roots.images.empty());
+}
+
+Status check_cloud_file(const std::filesystem::path& dataset_file, const Record& record, const MediaRoots& roots) {
+  if (!record.cloud) return {};
+  return check_file(cloud_path(dataset_file, record.cloud->file, roots), record, record.cloud->file, "cloud", "cloud.file",
+                    roots.clouds.empty() && !roots.images.empty() ? "--image-root" : "--cloud-root",
+                    !roots.clouds.empty() || !roots.images.empty());
+}
+
+std::string path_from(const std::filesystem::path& folder, const std::filesystem::path& target) {
+  std::error_code ec;
+  const auto t = std::filesystem::absolute(target, ec).lexically_normal();
+  const auto base = std::filesystem::absolute(folder.empty() ? "." : folder, ec).lexically_normal();
+  auto rel = t.lexically_relative(base);
+  return rel.empty() ? t.string() : rel.generic_string();
+}
+
+std::vector<Error> relocate_dataset(const RelocateOptions& o, std::size_t* count) {
+  const std::filesystem::path to = o.output.parent_path();
+  return map_imdial_file(o.input, o.output, [&](Record& r) -> Status {
+    if (auto s = check_image_file(o.input, r, o.roots); !s) return s;
+    if (auto s = check_cloud_file(o.input, r, o.roots); !s) return s;
+    if (!std::filesystem::path(r.image.file).is_absolute())
+      r.image.file = path_from(to, image_path(o.input, r.image.file, o.roots));
+    if (r.cloud && !std::filesystem::path(r.cloud->file).is_absolute())
+      r.cloud->file = path_from(to, cloud_path(o.input, r.cloud->file, o.roots));
+    return {};
+  }, count);
+}
+
+}  // namespace imdial
