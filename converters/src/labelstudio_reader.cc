@@ -3,6 +3,7 @@
 #include "labelstudio_reader.h"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 
 namespace imdial::converters::ls {
@@ -588,8 +589,11 @@ class LabelStudioReader::Results {
     hh = hh && !h.is_null();
     if (!hw && !hh) return true;  // filled from the decoded image later
     std::int64_t W = 0, H = 0;
-    if (!hw || !hh || w.get(W) != simdjson::SUCCESS || h.get(H) != simdjson::SUCCESS || W <= 0 || H <= 0)
-      return error(path() + (hw ? ".original_height" : ".original_width"), "expected a positive integer pixel size");
+    constexpr std::int64_t kMax = std::numeric_limits<int>::max();
+    const bool w_ok = hw && w.get(W) == simdjson::SUCCESS && W > 0 && W <= kMax;
+    const bool h_ok = hh && h.get(H) == simdjson::SUCCESS && H > 0 && H <= kMax;
+    if (!w_ok || !h_ok)
+      return error(path() + (w_ok ? ".original_height" : ".original_width"), "expected a positive integer pixel size");
     item.size = Size{static_cast<int>(W), static_cast<int>(H)};
     return true;
   }

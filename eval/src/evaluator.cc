@@ -141,7 +141,7 @@ EvalResult Evaluator::finish(std::vector<std::string> files) {
 
   for (const auto& [key, d] : repeats_) {
     const auto& [method, first_file, file] = key;
-    if (d.count < 2) continue;  // one repeated id: a slip in one file, not two runs
+    if (d.count < 2 && files_[first_file] == file) continue;  // one repeated id in a file: a slip, not two runs
     std::string& m = errors_[d.error_index].message;
     if (files_[first_file] == file) {
       m += "; " + plural(d.count, "id") + " of method '" + method + "' twice in this file: one run per file";
