@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "imdial/formats/json.h"
+#include "imdial/formats/text.h"
 
 namespace imdial::tools {
 
@@ -235,6 +236,17 @@ void add_media_root_options(CLI::App& app, MediaRoots& roots, bool clouds) {
   if (clouds)
     app.add_option("--cloud-root", roots.clouds, "the same for cloud paths (default: --image-root)")
         ->check(CLI::ExistingDirectory);
+}
+
+void print_records_written(std::size_t records, const std::filesystem::path& output, OutputFormat format) {
+  if (format == OutputFormat::kJson) {
+    JsonWriter w;
+    w.begin_object().key("records").value(static_cast<std::int64_t>(records)).key("output").value(output.string());
+    w.end_object();
+    std::cout << w.take() << '\n';
+  } else {
+    std::cout << "wrote " << plural(records, "record") << " to " << output.string() << '\n';
+  }
 }
 
 }  // namespace imdial::tools

@@ -27,6 +27,10 @@ namespace imdial::tools {
 // The report format of the commands that take --format.
 enum class OutputFormat { kText, kJson };
 
+// "wrote N records to FILE" (or {"records": N, "output": FILE} with --format json): the summary of
+// a command whose product is one IM-Dial file.
+void print_records_written(std::size_t records, const std::filesystem::path& output, OutputFormat format);
+
 // --image-root DIR and, for the commands that open clouds, --cloud-root DIR (formats/media_paths.h).
 void add_media_root_options(CLI::App& app, MediaRoots& roots, bool clouds);
 

@@ -61,13 +61,7 @@ int dataset_mode(const QuantArgs& a, const std::function<Status(Record&)>& fn) {
   Progress progress("records");
   auto errors = map_imdial_file(a.input, a.output, fn, &n, [&](std::size_t done) { progress.update(done); });
   if (!errors.empty()) return report_errors(errors);
-  if (a.format == OutputFormat::kJson) {
-    JsonWriter w;
-    w.begin_object().key("records").value(static_cast<std::int64_t>(n)).key("output").value(a.output.string()).end_object();
-    std::cout << w.str() << '\n';
-  } else {
-    std::cout << "wrote " << plural(n, "record") << " to " << a.output.string() << '\n';
-  }
+  print_records_written(n, a.output, a.format);
   return 0;
 }
 

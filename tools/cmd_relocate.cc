@@ -4,9 +4,7 @@
 
 #include "cli.h"
 #include "commands.h"
-#include "imdial/formats/json.h"
 #include "imdial/formats/media_paths.h"
-#include "imdial/formats/text.h"
 
 namespace imdial::tools {
 
@@ -24,13 +22,7 @@ int run_relocate(int argc, char** argv) {
   std::size_t n = 0;
   auto errors = relocate_dataset(opt, &n);
   if (!errors.empty()) return report_errors_summarised(errors);
-  if (app.format() == OutputFormat::kJson) {
-    JsonWriter w;
-    w.begin_object().key("records").value(static_cast<std::int64_t>(n)).key("output").value(opt.output.string()).end_object();
-    std::cout << w.str() << '\n';
-  } else {
-    std::cout << "wrote " << plural(n, "record") << " to " << opt.output.string() << '\n';
-  }
+  print_records_written(n, opt.output, app.format());
   return 0;
 }
 

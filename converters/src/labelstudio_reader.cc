@@ -474,17 +474,21 @@ class LabelStudioReader::Results {
     return it;
   }
 
+  // The labels of a region's value: its own control's key (`own`, e.g. rectanglelabels) and a
+  // `labels` item's.
+  bool labels(const ValueKeys& vkeys, ValueKeys::Key own, const char* own_name, Item& it) {
+    for (const auto& [key, name] : {std::pair{own, own_name}, std::pair{ValueKeys::kLabels, "labels"}}) {
+      element l;
+      if (vkeys.get(key, l) && !strings_of(l, it.labels, [&] { return it.path() + ".value." + name; })) return false;
+    }
+    return true;
+  }
+
   // A box result's labels and, unless it is a `labels` item without geometry, its rectangle and
   // the image size.
   bool box(const ResultKeys& keys, element value, std::string_view type, Item& it) {
     const ValueKeys vkeys(object(value.get_object().value_unsafe()));
-    for (const auto& label_key : {std::pair{ValueKeys::kRectangleLabels, "rectanglelabels"},
-                                  std::pair{ValueKeys::kLabels, "labels"}}) {
-      element l;
-      if (vkeys.get(label_key.first, l) &&
-          !strings_of(l, it.labels, [&] { return it.path() + ".value." + label_key.second; }))
-        return false;
-    }
+    if (!labels(vkeys, ValueKeys::kRectangleLabels, "rectanglelabels", it)) return false;
     element has_x;
     if (type == "labels" && !vkeys.get(ValueKeys::kX, has_x)) return true;
     auto box_path = [&] { return it.path(); };
@@ -498,13 +502,7 @@ class LabelStudioReader::Results {
   // height), its labels and the image size.
   bool polygon_box(const ResultKeys& keys, element value, Item& it) {
     const ValueKeys vkeys(object(value.get_object().value_unsafe()));
-    for (const auto& label_key : {std::pair{ValueKeys::kPolygonLabels, "polygonlabels"},
-                                  std::pair{ValueKeys::kLabels, "labels"}}) {
-      element l;
-      if (vkeys.get(label_key.first, l) &&
-          !strings_of(l, it.labels, [&] { return it.path() + ".value." + label_key.second; }))
-        return false;
-    }
+    if (!labels(vkeys, ValueKeys::kPolygonLabels, "polygonlabels", it)) return false;
     element points;
     array list;
     if (!vkeys.get(ValueKeys::kPoints, points) || points.get(list) != simdjson::SUCCESS || list.size() == 0)
