@@ -2,9 +2,10 @@
 # bench/eval/run.sh BUILD_DIR [OUT_DIR]: imdial::eval::evaluate (C++) and the same computation in
 # numpy, on the same 1,000,000 predictions with 1,000 bootstrap resamples, in one run; then
 # `imdial eval` end to end on the same data as files (parsing included).
+# OUT_DIR defaults to a new folder under $TMPDIR.
 set -eu
 build=${1:-build}
-out=${2:-/tmp/imdial-bench-eval}
+out=${2:-$(mktemp -d -t imdial-bench-eval.XXXXXX)}
 mkdir -p "$out"
 echo "== in memory (evaluate), best of 3 =="
 "$build/bench/eval/bench_eval" "$out" --files

@@ -2,7 +2,7 @@
 # bench/export: `imdial export all` beside a Python script doing what the reference preprocessing
 # does (PIL open + re-save, base64, csv), on the same generated dataset, in the same run.
 #
-#   bench/export/run.sh [WORKDIR]      (default /tmp/imdial-bench-export; needs a built imdial)
+#   bench/export/run.sh [WORKDIR]      (default: a new folder under $TMPDIR; needs a built imdial)
 #   IMDIAL=build/tools/imdial DIALOGUES=2000 IMAGES=1000 bench/export/run.sh
 #
 # Prints wall time and peak RSS (/usr/bin/time -v) of both, the speed-up, and checks that the two
@@ -10,7 +10,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
-work="${1:-/tmp/imdial-bench-export}"
+work="${1:-$(mktemp -d -t imdial-bench-export.XXXXXX)}"
 imdial="${IMDIAL:-$root/build/tools/imdial}"
 py=/usr/bin/python3
 mkdir -p "$work"

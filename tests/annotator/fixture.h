@@ -76,10 +76,19 @@ class Running {
     }
     server_ = std::move(*s);
     thread_ = std::thread([this] { (void)server_->run(); });
-    // Ready when it answers (any status).
-    for (int i = 0; i < 200; ++i) {
+    // Ready when it answers (any status). A loaded machine may take a while; a server that never
+    // answers fails the test (ok() is false and error() says so), it is not used half-started.
+    const auto ceiling = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    for (;;) {
       httplib::Client c("127.0.0.1", server_->port());
       if (c.Get("/api/config")) break;
+      if (std::chrono::steady_clock::now() > ceiling) {
+        error_ = "the annotator did not answer on port " + std::to_string(server_->port()) + " within 120 s";
+        server_->stop();
+        thread_.join();
+        server_.reset();
+        return;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }

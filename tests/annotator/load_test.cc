@@ -1,5 +1,5 @@
 // Load: 50 clients, each saving its own dialogue over and over for 30 s (IMDIAL_ANNOTATOR_LOAD_SECONDS
-// overrides) on loopback. Every save must be accounted for: each client's last save is what the
+// overrides) and until it has saved 3 times, on loopback (no timing decides the outcome). Every save must be accounted for: each client's last save is what the
 // file holds, the server counted exactly the saves the clients saw succeed, the file reads back
 // valid, and no other record changed.
 #include <simdjson.h>
@@ -24,6 +24,9 @@ struct ClientLog {
   std::string last_revision;
 };
 
+constexpr std::size_t kMinSaves = 3;    // per client, whatever the load
+constexpr int kCeilingSeconds = 600;    // after the load's end, for those saves
+
 double load_seconds() {
   const char* env = std::getenv("IMDIAL_ANNOTATOR_LOAD_SECONDS");
   return env && *env ? std::atof(env) : 30.0;
@@ -35,6 +38,7 @@ TEST(AnnotatorLoad, FiftyClientsSavingDifferentRecordsLoseNothing) {
   Running run(f.options);
   ASSERT_TRUE(run.ok()) << run.error();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(load_seconds());
+  const auto ceiling = deadline + std::chrono::seconds(kCeilingSeconds);
   std::vector<ClientLog> logs(kClients);
   std::vector<std::thread> clients;
   for (int i = 0; i < kClients; ++i) {
@@ -59,7 +63,15 @@ TEST(AnnotatorLoad, FiftyClientsSavingDifferentRecordsLoseNothing) {
         log.last_failure = "no utterance in the result";
         return;
       }
-      for (std::size_t k = 1; std::chrono::steady_clock::now() < deadline; ++k) {
+      // Saves for the load's duration and, however loaded the machine, until this client has
+      // saved a few times; a client that cannot within the ceiling fails, loudly.
+      for (std::size_t k = 1; std::chrono::steady_clock::now() < deadline || log.saves < kMinSaves; ++k) {
+        if (std::chrono::steady_clock::now() > ceiling) {
+          log.failures++;
+          log.last_failure = "fewer than " + std::to_string(kMinSaves) + " saves within " +
+                             std::to_string(kCeilingSeconds) + " s of the load's end";
+          break;
+        }
         const std::string utterance = "I am thirsty (dialogue " + std::to_string(i) + ", save " + std::to_string(k) + ")";
         std::string edited = result;
         edited.replace(at, original.size(), "\"" + utterance + "\"");
@@ -112,7 +124,7 @@ TEST(AnnotatorLoad, FiftyClientsSavingDifferentRecordsLoseNothing) {
   for (int i = 0; i < kClients; ++i) {
     const ClientLog& log = logs[static_cast<std::size_t>(i)];
     EXPECT_EQ(log.failures, 0u) << "client " << i << ": " << log.last_failure;
-    EXPECT_GT(log.saves, 0u) << "client " << i;
+    EXPECT_GE(log.saves, kMinSaves) << "client " << i;
     total += log.saves;
   }
   EXPECT_EQ(run.server().saves(), total);

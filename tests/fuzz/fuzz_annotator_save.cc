@@ -124,8 +124,9 @@ void check_saved(std::size_t index) {
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   g = new Setup;
-  char tmpl[] = "/tmp/fuzz_annotator_save.XXXXXX";
-  if (!::mkdtemp(tmpl)) std::abort();
+  // Under the system's temporary folder ($TMPDIR), as the tests' own TempDir.
+  std::string tmpl = (fs::temp_directory_path() / "fuzz_annotator_save.XXXXXX").string();
+  if (!::mkdtemp(tmpl.data())) std::abort();
   g->dir = tmpl;
   std::atexit(cleanup);
   fs::create_directories(g->dir / "images");

@@ -1,6 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <sstream>
 
 #include "fixtures.h"
@@ -206,16 +205,17 @@ TEST(Protocol, TheHandshakeAndTheChildsEndingAreKept) {
 }
 
 TEST(Protocol, TimeoutIsReportedAndTheChildIsStopped) {
-  BackendOptions o;
-  o.timeout_seconds = 0.3;
-  auto b = open_backend("process:" + fake(kHello, "exec sleep 30"), o);
-  ASSERT_TRUE(b.ok());
-  const auto start = std::chrono::steady_clock::now();
-  auto r = one_score_call(**b);
+  auto b = make_process_backend(fake(kHello, "exec sleep 30"), 0.3);
+  ASSERT_TRUE(b->start(10).ok());
+  auto r = one_score_call(*b);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().str().find("timeout"), std::string::npos) << r.error().str();
-  EXPECT_TRUE((*b)->close().ok());
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));  // not waiting for sleep 30
+  EXPECT_EQ(b->last_fault().kind, FaultKind::kTimeout);
+  EXPECT_TRUE(b->close().ok());
+  // Stopped, not waited for: a child that ran its 30 s out would have exited with status 0.
+  ASSERT_TRUE(b->ending().has_value());
+  EXPECT_FALSE(b->ending()->clean);
+  EXPECT_NE(b->ending()->description.find("stopped with SIGTERM"), std::string::npos) << b->ending()->description;
 }
 
 TEST(Protocol, HandshakeChecksVersionModulesAndScoreKind) {
