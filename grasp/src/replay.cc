@@ -482,6 +482,13 @@ double median(std::vector<double> v) {
   return (*std::max_element(v.begin(), mid) + *mid) / 2;  // the lower middle is the largest below
 }
 
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[rank == 0 ? 0 : std::min(rank, v.size()) - 1];
+}
+
 std::string format_bench_table(const BenchReport& rep, double success_mm) {
   std::map<std::string, std::pair<Agg, Agg>> by;
   std::vector<std::string> order;
@@ -499,6 +506,13 @@ std::string format_bench_table(const BenchReport& rep, double success_mm) {
   for (const auto& f : order)
     out += "| " + f + " | " + std::to_string(by[f].first.n) + " | " + cells(by[f].first) + " | " + cells(by[f].second) + " |\n";
   out += "| **all** | " + std::to_string(total.first.n) + " | " + cells(total.first) + " | " + cells(total.second) + " |\n";
+  std::vector<double> paper_ms, ours_ms;
+  for (const auto& row : rep.rows) paper_ms.push_back(row.paper_ms), ours_ms.push_back(row.ours_ms);
+  auto times = [](const std::vector<double>& ms) {
+    return "median " + fmt1(median(ms)) + " ms, p90 " + fmt1(quantile(ms, 0.9)) + " ms";
+  };
+  out += "\nPer box (" + std::to_string(rep.rows.size()) + " boxes, one thread; the table fit, " + fmt1(rep.table_ms) +
+         " ms a frame, apart): paper " + times(paper_ms) + "; ours " + times(ours_ms) + ".\n";
   return out;
 }
 

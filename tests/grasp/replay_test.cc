@@ -145,6 +145,38 @@ TEST(ReplayBench, OursBeatsThePaperRuleOnClutter) {
   EXPECT_NE(table.find("| **all** | 5 |"), std::string::npos) << table;
 }
 
+// The accuracy reported in grasp/README.md, on the 12 real mOSD scenes bundled in the repo: the
+// full OG within 2 cm of every object's labelled centroid, the paper's rule on 6 of 30.
+TEST(ReplayBench, RealScenesGiveTheReportedAccuracy) {
+  BenchOptions o;
+  o.dir = fs::path(IMDIAL_SOURCE_DIR) / "data" / "sample" / "scenes";
+  auto rep = run_replay_bench(o);
+  ASSERT_TRUE(rep.ok()) << rep.error().str();
+  ASSERT_TRUE(rep->errors.empty()) << rep->errors[0].str();
+  ASSERT_EQ(rep->rows.size(), 30u);
+  std::size_t ours = 0, paper = 0;
+  std::vector<double> errors;
+  for (const auto& row : rep->rows) {
+    ours += row.ours.success;
+    paper += row.paper.success;
+    errors.push_back(row.ours.centroid_error_mm);
+  }
+  EXPECT_EQ(ours, 30u);
+  EXPECT_EQ(paper, 6u);
+  EXPECT_LT(median(errors), 5.0);
+  const std::string table = format_bench_table(*rep);
+  EXPECT_NE(table.find("| **all** | 30 | 50.7 | 47.9 | 6/30 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("Per box (30 boxes, one thread;"), std::string::npos) << table;
+}
+
+TEST(ReplayBench, QuantileIsTheNearestRank) {
+  EXPECT_EQ(quantile({5, 1, 4, 2, 3}, 0.9), 5);
+  EXPECT_EQ(quantile({5, 1, 4, 2, 3}, 0.5), 3);
+  EXPECT_EQ(quantile({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, 0.9), 9);
+  EXPECT_EQ(quantile({7}, 0), 7);
+  EXPECT_TRUE(std::isnan(quantile({}, 0.5)));
+}
+
 TEST(ReplayBench, MedianIsTheMiddleOrTheMeanOfTheTwoMiddles) {
   EXPECT_EQ(median({3, 1, 2}), 2);
   EXPECT_DOUBLE_EQ(median({51.4, 16.4}), 33.9);  // not the upper one (51.4)

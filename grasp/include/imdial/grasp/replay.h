@@ -96,12 +96,15 @@ struct BenchReport {
   double table_ms = 0;        // mean per-frame table fit
 };
 Result<BenchReport> run_replay_bench(const BenchOptions& options);
-// Markdown: one row per file (objects, mean error, success, precision, recall per method) and
-// a total row.
+// Markdown: one row per file (objects, mean error, success, precision, recall per method), a
+// total row, and the per-box time of each method (median and p90; the frame's table fit apart).
 std::string format_bench_table(const BenchReport& report, double success_mm = 20);
 // The median of `values`: the middle one for an odd count, the mean of the two middle ones for an
 // even count; NaN for none (the table prints "-").
 double median(std::vector<double> values);
+// The q-quantile (0 <= q <= 1) by the nearest rank: the smallest value with at least q of them at
+// or below it; NaN for none.
+double quantile(std::vector<double> values, double q);
 std::string format_bench_json(const BenchReport& report);
 
 }  // namespace imdial::grasp
