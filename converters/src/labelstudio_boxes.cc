@@ -70,7 +70,8 @@ std::string image_reference(const ls::ExportTask& task, std::string_view to_name
 // One per worker thread.
 class RectangleLister {
  public:
-  RectangleLister(const BoxesOptions& options, std::string file) : opt_(options), file_(file), reader_(std::move(file)) {}
+  RectangleLister(const BoxesOptions& options, std::string file, ls::ImageFactsCache& images)
+      : opt_(options), file_(file), images_(images), reader_(std::move(file)) {}
 
   // False on an error (in out.error).
   bool task(element root, const ls::TaskText& text, BoxesBatch& out) {
@@ -185,34 +186,38 @@ class RectangleLister {
     return true;
   }
 
-  // The decoded size of the image `reference` stands for under --images (once per file).
+  // The decoded size of the image `reference` stands for under --images: found as ingest finds
+  // it, and read and decoded once per run through the cache the workers share.
   Result<Size> size_of_image(const std::string& reference) {
     if (reference.empty())
       return make_error("no image reference in the task's data (data.<to_name> or data.image) to look up under --images");
-    auto found = image_sizes_.find(reference);
-    if (found != image_sizes_.end()) return found->second;
-    std::string tried;
-    std::optional<std::filesystem::path> path;
-    for (const auto& c : ls::image_candidates(reference, opt_.images_dir)) {
-      std::error_code ec;
-      if (std::filesystem::is_regular_file(c, ec)) {
-        path = c;
-        break;
+    auto found = image_paths_.find(reference);
+    if (found == image_paths_.end()) {
+      std::optional<std::filesystem::path> path;
+      const auto candidates = ls::image_candidates(reference, opt_.images_dir);
+      std::string tried;
+      for (const auto& c : candidates) {
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(c, ec)) {
+          path = c;
+          break;
+        }
+        tried += (tried.empty() ? "" : ", ") + c.string();
       }
-      tried += (tried.empty() ? "" : ", ") + c.string();
+      Result<std::filesystem::path> where = make_error("image '" + reference + "' not found under --images (tried " + tried + ")");
+      if (path) where = *path;
+      found = image_paths_.emplace(reference, std::move(where)).first;
     }
-    Result<Size> size = make_error("image '" + reference + "' not found under --images (tried " + tried + ")");
-    if (path) {
-      auto info = read_image_info(*path);
-      if (info) size = info->size;
-      else size = make_error(info.error().str());
-    }
-    return image_sizes_.emplace(reference, std::move(size)).first->second;
+    if (!found->second) return found->second.error();
+    auto image = images_.get(*found->second);
+    if (!image) return image.error();
+    return (*image)->size.get();
   }
 
   const BoxesOptions& opt_;
   std::string file_;
-  std::unordered_map<std::string, Result<Size>> image_sizes_;
+  ls::ImageFactsCache& images_;
+  std::unordered_map<std::string, Result<std::filesystem::path>> image_paths_;  // by reference
   std::int64_t offset_ = 0;  // of the task being listed
   ls::LabelStudioReader reader_;
   std::vector<ls::Item> items_;
@@ -229,8 +234,10 @@ BoxesReport run_boxes(const std::function<Status(const ls::TaskChunkFn&)>& sourc
   BoxesReport report;
   const unsigned threads = options.threads == 0 ? default_parse_threads() : options.threads;
   std::vector<ls::TaskParser> parsers(threads);
+  ls::ImageFactsCache images;  // under --images: each file read and decoded once, for every worker
   std::vector<std::unique_ptr<RectangleLister>> listers;
-  for (unsigned i = 0; i < threads; ++i) listers.push_back(std::make_unique<RectangleLister>(options, std::string(file)));
+  for (unsigned i = 0; i < threads; ++i)
+    listers.push_back(std::make_unique<RectangleLister>(options, std::string(file), images));
   // Line buffers go back and forth between the workers and merge(), so each is grown (and its
   // pages faulted in) once, not once per chunk.
   std::mutex spare_mu;

@@ -340,6 +340,13 @@ Result<ReplaySummary> run_replay(const ReplayOptions& opt) {
         ++sum.failed;
         continue;
       }
+      // Not found: the same line every command gives for a missing file (formats/media_paths.h).
+      if (auto found = check_cloud_file(opt.dataset, rec, opt.roots); !found) {
+        const std::string prefix = "record '" + e.id + "': ";
+        const std::string& m = found.error().message;
+        cloud_missing(m.rfind(prefix, 0) == 0 ? m.substr(prefix.size()) : m);
+        continue;
+      }
       const auto key = cloud_path(opt.dataset, rec.cloud->file, opt.roots).string();
       auto c = cache.find(key);
       if (c == cache.end()) {

@@ -438,6 +438,10 @@ TEST(DatasetsThatMove, RootsOrRelocateAndNeverASilentMiss) {
   auto replayed = run_imdial({"replay", (dir / "episodes.jsonl").string(), "--dataset", moved});
   EXPECT_EQ(replayed.exit_code, 1);
   EXPECT_NE(replayed.out.find("\"failure\":\"cloud_missing\""), std::string::npos) << replayed.out;
+  // ... in the words every command uses for a missing file, with the way out.
+  EXPECT_NE(replayed.err.find("record 'ls-40': cloud '"), std::string::npos) << replayed.err;
+  EXPECT_NE(replayed.err.find("give --cloud-root DIR"), std::string::npos) << replayed.err;
+  EXPECT_NE(replayed.out.find("\"detail\":\"cloud '"), std::string::npos) << replayed.out;
   auto replay_rooted = run_imdial({"replay", (dir / "episodes.jsonl").string(), "--dataset", moved, "--image-root", root});
   EXPECT_EQ(replay_rooted.exit_code, 0) << replay_rooted.err;
   EXPECT_EQ(replay_rooted.out.find("cloud_missing"), std::string::npos) << replay_rooted.out;

@@ -313,7 +313,7 @@ void Checker::check_splits() {
   // hash still meets its copies); otherwise image_key.
   std::vector<std::string> keys(d_.records.size());
   for (std::size_t i = 0; i < d_.records.size(); ++i)
-    keys[i] = image_of_[i] ? "sha256:" + image_of_[i]->sha256 : image_key(d_.records[i], d_.file_of(i));
+    keys[i] = image_of_[i] ? "sha256:" + image_of_[i]->sha256 : image_key(d_.records[i], d_.file_of(i), o_.roots);
   if (on(R.split_leak)) {
     std::unordered_map<std::string, std::size_t> first;  // key -> first record with a split
     for (std::size_t i = 0; i < d_.records.size(); ++i) {

@@ -9,6 +9,7 @@
 
 #include "imdial/formats/error.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/record.h"
 
 namespace imdial::validators {
@@ -35,8 +36,9 @@ struct Dataset {
 Result<Dataset> load_dataset(const std::vector<std::filesystem::path>& files, const ReadOptions& options);
 
 // What identifies an image across records: "sha256:<hex>" when the record carries a hash, else
-// "file:<path>" with the path resolved against the dataset file and made lexically normal.
-std::string image_key(const Record& record, const std::filesystem::path& dataset_file);
+// "file:<path>" with the path resolved as every command resolves it (formats/media_paths.h: under
+// the roots when given, else against the dataset file) and made lexically normal.
+std::string image_key(const Record& record, const std::filesystem::path& dataset_file, const MediaRoots& roots = {});
 
 // The category as the rules compare it (normalise_words of the name): "Water_Bottle" -> "water bottle".
 std::string category_key(const std::string& category);
