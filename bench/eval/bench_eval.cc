@@ -38,17 +38,18 @@ void put(std::vector<double>& v, const Box& b) { v.insert(v.end(), {b.x1, b.y1, 
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_eval DIR [--n N] [--methods M] [--bootstrap B] [--files]\n");
+    std::fprintf(stderr, "usage: bench_eval DIR [--n N] [--methods M] [--bootstrap B] [--repeat R] [--files]\n");
     return 2;
   }
   const std::filesystem::path dir = argv[1];
   long n = 500000;
-  int methods = 2, bootstrap = 1000;
+  int methods = 2, bootstrap = 1000, repeat = 3;
   bool files = false;
   for (int i = 2; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--n") && i + 1 < argc) n = std::atol(argv[++i]);
     else if (!std::strcmp(argv[i], "--methods") && i + 1 < argc) methods = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--bootstrap") && i + 1 < argc) bootstrap = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--files")) files = true;
   }
   std::filesystem::create_directories(dir);
@@ -117,24 +118,30 @@ int main(int argc, char** argv) {
   o.by = {"split"};
   o.bootstrap = bootstrap;
   o.seed = 7;
-  // Wall time and process CPU time (the machine is shared: CPU time is the steadier number).
-  double best = 1e9, best_cpu = 1e9;
+  // Wall time and process CPU time of each of `repeat` evaluations (numpy_eval.py --repeat times
+  // the same way): the median is the figure, the best is printed beside it.
+  std::vector<double> walls, cpus;
   EvalResult result;
-  for (int rep = 0; rep < 3; ++rep) {
+  for (int rep = 0; rep < repeat; ++rep) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
     result = evaluate(records, preds, o);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    best = std::min(best, s);
-    best_cpu = std::min(best_cpu, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+    walls.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    cpus.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
   }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
+  };
+  const double med = median(walls), med_cpu = median(cpus), best = *std::min_element(walls.begin(), walls.end());
   if (!result.report) {
     std::fprintf(stderr, "%s\n", result.errors[0].str().c_str());
     return 1;
   }
   const Report& rep = *result.report;
   // A few numbers to compare with numpy (which must agree exactly on the counts).
-  std::printf("{\"impl\":\"imdial (C++)\",\"predictions\":%zu,\"bootstrap\":%d,\"seconds\":%.4f,\"cpu_seconds\":%.4f", preds.size(), bootstrap, best, best_cpu);
+  std::printf("{\"impl\":\"imdial (C++)\",\"predictions\":%zu,\"bootstrap\":%d,\"repeat\":%d,\"seconds\":%.4f,\"best_seconds\":%.4f,"
+              "\"cpu_seconds\":%.4f", preds.size(), bootstrap, repeat, med, best, med_cpu);
   for (const std::string& m : rep.methods) {
     const GroupRow* g = rep.find(m);
     std::printf(",\"%s\":{\"acc05\":%lld,\"acc09\":%lld,\"ub2_09\":%lld,\"ce_mean\":%.6f,\"acc09_boot\":[%.6f,%.6f]}", m.c_str(),

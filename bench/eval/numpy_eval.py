@@ -1,11 +1,12 @@
 #!/usr/bin/python3
 """The computation of imdial::eval::evaluate in numpy, on the arrays bench_eval writes.
 
-Per method: IoU and hits at 0.5/0.9 (reference rule: IoU >= tau and positive overlap), upper bound
+Per method: IoU (float32, as the reference) and hits at 0.5/0.9 (reference rule: IoU >= tau and positive overlap), upper bound
 per round count, communicative efficiency (first round with IoU > 0.5, else T), totals and per split
 with Wilson intervals and a percentile bootstrap (count-based: Binomial / Multinomial draws per
 resample, the same shortcut the C++ uses), and the paired comparison of the first two methods
-(exact McNemar via scipy, paired bootstrap). Usage: numpy_eval.py DIR [--bootstrap B]
+(exact McNemar via scipy, paired bootstrap). Usage: numpy_eval.py DIR [--bootstrap B] [--repeat R]
+(R evaluations, 3 by default as bench_eval: the median is the figure)
 """
 import json
 import sys
@@ -19,12 +20,15 @@ TAUS = (0.5, 0.9)
 
 
 def iou_hit(a, b):
+    """IoU in the reference's arithmetic (float32 tensors, each step rounded to float32), as
+    imdial's default (eval/README.md, "Settings")."""
+    a, b = a.astype(np.float32), b.astype(np.float32)
     ow = np.minimum(a[..., 2], b[..., 2]) - np.maximum(a[..., 0], b[..., 0])
     oh = np.minimum(a[..., 3], b[..., 3]) - np.maximum(a[..., 1], b[..., 1])
     inter = np.clip(ow, 0, None) * np.clip(oh, 0, None)
     area_a = (a[..., 2] - a[..., 0]) * (a[..., 3] - a[..., 1])
     area_b = (b[..., 2] - b[..., 0]) * (b[..., 3] - b[..., 1])
-    iou = inter / (area_a + area_b - inter + 1e-6)
+    iou = inter / (area_a + area_b - inter + np.float32(1e-6))
     return iou, (ow > 0) & (oh > 0)
 
 
@@ -41,38 +45,18 @@ def boot_prop(rng, k, n, B):
     return np.percentile(v, [2.5, 97.5])
 
 
-def main():
-    d = sys.argv[1]
-    B = int(sys.argv[sys.argv.index("--bootstrap") + 1]) if "--bootstrap" in sys.argv else 1000
-    raw = open(f"{d}/arrays.bin", "rb").read()
-    n, M, T, C = np.frombuffer(raw[:32], dtype=np.int64)
-    off = 32
-
-    def take(count, shape):
-        nonlocal off
-        a = np.frombuffer(raw, dtype=np.float64, count=count, offset=off).reshape(shape)
-        off += count * 8
-        return a
-
-    target = take(n * 4, (n, 4))
-    finals = take(M * n * 4, (M, n, 4))
-    rboxes = take(M * n * T * 4, (M, n, T, 4))
-    rcands = take(M * n * T * C * 4, (M, n, T, C, 4))
-    split = np.frombuffer(raw, dtype=np.int8, count=n, offset=off).astype(np.int64)
-
-    t0 = time.perf_counter()
-    c0 = time.process_time()
+def compute(target, finals, rboxes, rcands, split, n, M, T, B):
     rng = np.random.default_rng(7)
     out = {"impl": "numpy", "predictions": int(M * n), "bootstrap": B}
     hits_by_method = []
     n_split = np.bincount(split, minlength=5)
     for m in range(M):
         iou, ov = iou_hit(finals[m], target)
-        hits = np.stack([(iou >= t) & ov for t in TAUS])                      # (2, n)
+        hits = np.stack([(iou >= np.float32(t)) & ov for t in TAUS])                      # (2, n)
         ciou, cov = iou_hit(rcands[m], target[:, None, None, :])            # (n, T, C)
-        upper = np.stack([((ciou >= t) & cov).any(axis=2) for t in TAUS])     # (2, n, T)
+        upper = np.stack([((ciou >= np.float32(t)) & cov).any(axis=2) for t in TAUS])     # (2, n, T)
         riou, _ = iou_hit(rboxes[m], target[:, None, :])                     # (n, T)
-        ended = riou > 0.5
+        ended = riou > np.float32(0.5)
         inter = np.where(ended.any(axis=1), ended.argmax(axis=1) + 1, T)     # 1..T
         hits_by_method.append(hits)
         # Groups: all + 5 splits. Counts, Wilson, bootstrap of each statistic.
@@ -106,8 +90,40 @@ def main():
                 np.percentile(diff, [2.5, 97.5])
                 if g == 0 and i == 1:
                     out["compare_09"] = {"a_only": bo, "b_only": co, "mcnemar_p": float(f"{p:.6g}")}
-    out["seconds"] = round(time.perf_counter() - t0, 4)
-    out["cpu_seconds"] = round(time.process_time() - c0, 4)
+    return out
+
+
+def main():
+    d = sys.argv[1]
+    B = int(sys.argv[sys.argv.index("--bootstrap") + 1]) if "--bootstrap" in sys.argv else 1000
+    R = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 3
+    raw = open(f"{d}/arrays.bin", "rb").read()
+    n, M, T, C = np.frombuffer(raw[:32], dtype=np.int64)
+    off = 32
+
+    def take(count, shape):
+        nonlocal off
+        a = np.frombuffer(raw, dtype=np.float64, count=count, offset=off).reshape(shape)
+        off += count * 8
+        return a
+
+    target = take(n * 4, (n, 4))
+    finals = take(M * n * 4, (M, n, 4))
+    rboxes = take(M * n * T * 4, (M, n, T, 4))
+    rcands = take(M * n * T * C * 4, (M, n, T, C, 4))
+    split = np.frombuffer(raw, dtype=np.int8, count=n, offset=off).astype(np.int64)
+
+    walls, cpus = [], []
+    for _ in range(R):
+        t0 = time.perf_counter()
+        c0 = time.process_time()
+        out = compute(target, finals, rboxes, rcands, split, n, M, T, B)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    out["repeat"] = R
+    out["seconds"] = round(float(np.median(walls)), 4)
+    out["best_seconds"] = round(min(walls), 4)
+    out["cpu_seconds"] = round(float(np.median(cpus)), 4)
     print(json.dumps(out))
 
 

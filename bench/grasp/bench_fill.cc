@@ -1,12 +1,14 @@
 // Depth hole filling on a synthetic frame: builds the SPD holes-only system, solves it with
-// CHOLMOD (best of 5), reports the hole MAE against the exact render, and writes the system
+// CHOLMOD (median of R runs, 5 by default, as fill_compare.py), reports the hole MAE against the exact render, and writes the system
 // for scipy (fill_compare.py solves the same system in the same run).
-//   bench_fill DIR
+//   bench_fill DIR [--repeat R]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
 
 #include "imdial/grasp/fill.h"
 #include "imdial/grasp/synth.h"
@@ -19,10 +21,11 @@ void dump(const std::filesystem::path& p, const std::vector<T>& v) {
 }
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_fill DIR\n");
+  if (argc != 2 && !(argc == 4 && std::string(argv[2]) == "--repeat")) {
+    std::fprintf(stderr, "usage: bench_fill DIR [--repeat R]\n");
     return 2;
   }
+  const int repeat = argc == 4 ? std::max(1, std::atoi(argv[3])) : 5;
   const std::filesystem::path dir = argv[1];
   std::filesystem::create_directories(dir);
   auto s = preset_scene("clutter");
@@ -43,18 +46,19 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   FillSystem sys = build_fill_system(d, r.color, W, H);
   const double build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  double best = 1e30;
-  std::vector<double> sol;
-  for (int rep = 0; rep < 5; ++rep) {
+  std::vector<double> times, sol;
+  for (int rep = 0; rep < repeat; ++rep) {
     FillStats st;
     auto xs = solve_cholmod(sys, &st);
     if (!xs) {
       std::fprintf(stderr, "%s\n", xs.error().str().c_str());
       return 2;
     }
-    best = std::min(best, st.solve_ms);
+    times.push_back(st.solve_ms);
     sol = std::move(*xs);
   }
+  std::sort(times.begin(), times.end());
+  const double median = times.size() % 2 ? times[times.size() / 2] : (times[times.size() / 2 - 1] + times[times.size() / 2]) / 2;
   double mae = 0, rmse = 0;
   int n = 0;
   for (int k = 0; k < sys.n; ++k) {
@@ -71,9 +75,9 @@ int main(int argc, char** argv) {
   std::vector<double> truth(sys.n);
   for (int k = 0; k < sys.n; ++k) truth[k] = r.depth_exact[sys.pixel[k]];
   dump(dir / "truth.f64", truth);
-  std::printf("fill 640x480: %d unknowns, %zu stored nonzeros, build %.1f ms, CHOLMOD analyze+factorize+solve %.1f ms (best of 5), "
+  std::printf("fill 640x480: %d unknowns, %zu stored nonzeros, build %.1f ms, CHOLMOD analyze+factorize+solve %.1f ms (median of %d, best %.1f), "
               "hole MAE %.2f mm, RMSE %.2f mm over %d holes with true depth\n",
-              sys.n, sys.value.size(), build_ms, best, mae / n * 1000, std::sqrt(rmse / n) * 1000, n);
-  std::printf("CHOLMOD_MS %.3f\n", best);
+              sys.n, sys.value.size(), build_ms, median, repeat, times.front(), mae / n * 1000, std::sqrt(rmse / n) * 1000, n);
+  std::printf("CHOLMOD_MS %.3f\n", median);
   return 0;
 }

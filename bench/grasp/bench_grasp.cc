@@ -4,6 +4,7 @@
 //   bench_grasp [--crops DIR] [google benchmark flags]
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -95,8 +96,18 @@ int main(int argc, char** argv) {
   for (int k = 0; k < 20; ++k) {
     const Frame f = make_frame(k % 2 ? "single" : "clutter", 100 + k, 0.55 + 0.45 * (k / 19.0));
     const Eigen::Vector3d c = f.scene.objects[0].centre;
-    OgResult o = run_og(f.scene.cloud, f.box);
-    OgResult p = run_paper_rule(f.scene.cloud, f.box);
+    // Each rule three times on the crop, the median time kept (open3d_compare.py times its own
+    // three runs per crop the same way).
+    OgResult o, p;
+    double t_ours[3], t_paper[3];
+    for (int rep = 0; rep < 3; ++rep) {
+      o = run_og(f.scene.cloud, f.box);
+      p = run_paper_rule(f.scene.cloud, f.box);
+      t_ours[rep] = o.time_ms;
+      t_paper[rep] = p.time_ms;
+    }
+    std::sort(t_ours, t_ours + 3);
+    std::sort(t_paper, t_paper + 3);
     e_ours += (o.grasp_point - c).norm() * 1000;
     e_mean += (o.centroid - c).norm() * 1000;
     e_paper += (p.centroid - c).norm() * 1000;
@@ -112,8 +123,8 @@ int main(int argc, char** argv) {
         }
       const std::string name = "crop" + std::to_string(k) + ".f32";
       std::ofstream(crops / name, std::ios::binary).write(reinterpret_cast<const char*>(xyz.data()), xyz.size() * 4);
-      index << name << ' ' << c.x() << ' ' << c.y() << ' ' << c.z() << ' ' << o.time_ms << ' ' << (o.grasp_point - c).norm() * 1000
-            << ' ' << (p.centroid - c).norm() * 1000 << '\n';
+      index << name << ' ' << c.x() << ' ' << c.y() << ' ' << c.z() << ' ' << t_ours[1] << ' ' << (o.grasp_point - c).norm() * 1000
+            << ' ' << (p.centroid - c).norm() * 1000 << ' ' << t_paper[1] << '\n';
     }
   }
   std::printf("accuracy over %d frames (error to the true solid centre, mm): ours grasp_point %.1f, ours mean-of-kept %.1f, "

@@ -25,6 +25,12 @@ def iou(a, b):
     return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter + 1e-6)
 
 
+def snap(v):
+    """Float noise snapped to the micro-pixel, as imdial does (83.95833333333334 % of 480 is 403)."""
+    n = round(v * 1e6) / 1e6
+    return n if abs(v - n) <= 1e-9 else v
+
+
 def num(v):
     return int(v) if v == int(v) else v
 
@@ -52,8 +58,8 @@ def main():
         for r in ann["result"]:
             v = r["value"]
             if r["from_name"] == "box":
-                x1, y1 = v["x"] * W / 100, v["y"] * H / 100
-                x2, y2 = (v["x"] + v["width"]) * W / 100, (v["y"] + v["height"]) * H / 100
+                x1, y1 = snap(v["x"] * W / 100), snap(v["y"] * H / 100)
+                x2, y2 = snap((v["x"] + v["width"]) * W / 100), snap((v["y"] + v["height"]) * H / 100)
                 boxes.append([r["id"], ROLES[v["rectanglelabels"][0]], [x1, y1, x2, y2]])
             elif r["from_name"] == "category":
                 cats[r["id"]] = " ".join(s.strip() for s in v["text"])
