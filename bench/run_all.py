@@ -395,21 +395,33 @@ def fill_rows(ctx):
                 "yes" if s / c >= 5 else "**no**", started)]
 
 
+TUNING_SCENES = "learn0.pcd,learn8.pcd,learn17.pcd,learn25.pcd,learn33.pcd,learn40.pcd"
+HELD_OUT_SCENES = "learn3.pcd,learn12.pcd,learn20.pcd,learn28.pcd,learn36.pcd,learn44.pcd"
+
+
 def replay_rows(ctx):
-    started = load()
+    """The real mOSD scenes, held-out and tuning sets apart (grasp/README.md, "Tuning and held-out
+    scenes"): accuracy within 2 cm and the time per box of each rule."""
     scenes = os.path.join(ROOT, "data", "sample", "scenes")
-    runs = [run([ctx.imdial, "replay-bench", scenes]).out for _ in range(ctx.rounds)]
     pat = re.compile(r"paper median ([\d.]+) ms, p90 ([\d.]+) ms; ours median ([\d.]+) ms, p90 ([\d.]+) ms")
-    vals = [tuple(map(float, pat.search(o).groups())) for o in runs]
-    allrow = re.search(r"^\| \*\*all\*\* \| (\d+) \|.*?\| (\d+)/\d+ \|.*?\| (\d+)/\d+ \|", runs[-1], re.M)
-    boxes, paper_ok, ours_ok = allrow.groups()
-    return [row("grasp replay on the 12 real mOSD tuning scenes (data/sample/scenes), %s boxes: time per box; "
-                "within 2 cm: ours %s/%s, paper's rule %s/%s" % (boxes, ours_ok, boxes, paper_ok, boxes),
-                "median %.1f ms, p90 %.1f ms" % (med([v[2] for v in vals]), med([v[3] for v in vals])),
-                "`imdial replay-bench`, full OG, 1 thread (table fit per frame apart)",
-                "median %.1f ms, p90 %.1f ms" % (med([v[0] for v in vals]), med([v[1] for v in vals])),
-                "the paper's rule (`--og paper`), same boxes, 1 thread",
-                "%.1f×" % (med([v[0] for v in vals]) / med([v[2] for v in vals])), "", "—", "", started)]
+    rows = []
+    for label, names in (("held-out", HELD_OUT_SCENES), ("tuning", TUNING_SCENES)):
+        started = load()
+        runs = [run([ctx.imdial, "replay-bench", scenes, "--scenes", names]).out for _ in range(ctx.rounds)]
+        vals = [tuple(map(float, pat.search(o).groups())) for o in runs]
+        allrow = re.search(r"^\| \*\*all\*\* \| (\d+) \|.*?\| (\d+)/\d+ \|.*?\| (\d+)/\d+ \|", runs[-1], re.M)
+        boxes, paper_ok, ours_ok = allrow.groups()
+        rows.append(row("grasp replay, real mOSD scenes, %s set (%s): %s boxes; within 2 cm: ours %s/%s, paper's rule "
+                        "%s/%s; time per box" % (label, names.replace(".pcd", "").replace(",", ", "), boxes, ours_ok,
+                                                 boxes, paper_ok, boxes),
+                        "median %.1f ms, p90 %.1f ms" % (med([v[2] for v in vals]), med([v[3] for v in vals])),
+                        "`imdial replay-bench --scenes`, full OG, 1 thread (the frame's table fit apart)",
+                        "median %.1f ms, p90 %.1f ms" % (med([v[0] for v in vals]), med([v[1] for v in vals])),
+                        "the paper's rule (`--og paper`), same boxes, 1 thread",
+                        "%.1f×" % (med([v[0] for v in vals]) / med([v[2] for v in vals])), "",
+                        "all within 2 cm" if label == "held-out" else "(tuning: not a result)",
+                        ("yes" if ours_ok == boxes else "**no**") if label == "held-out" else "", started))
+    return rows
 
 
 def runtime_rows(ctx):

@@ -18,6 +18,14 @@ void add_og_options(CLI::App& app, grasp::OgParams& p, bool& no_cluster) {
   add_option_with_default(app, "--above-table", p.above_table, "keep points this far above the table, m (default {})");
   add_option_with_default(app, "--voxel", p.voxel, "voxel edge before clustering, m (default {})");
   add_option_with_default(app, "--cluster-tolerance", p.cluster_tolerance, "Euclidean clustering distance, m (default {})");
+  add_option_with_default(app, "--concave-angle", p.concave_angle_deg,
+                          "cut clusters at concave creases sharper than this, degrees; 0 = off (default {})");
+  add_option_with_default(app, "--context-margin", p.context_margin,
+                          "widen each side of the box by this share of its size to see clusters spill; 0 = off (default {})");
+  add_option_with_default(app, "--spill-weight", p.spill_weight,
+                          "best cluster = argmax(points in the box - this x points spilling out) (default {})");
+  add_option_with_default(app, "--fragment-spill-max", p.fragment_spill_max,
+                          "keep other clusters spilling at most this share of their points as the target's fragments (default {})");
   add_option_with_default(app, "--max-opening", p.max_opening, "gripper maximum opening, m (default {:.2f}, Kinova Gen3 lite)");
   app.add_flag("--no-cluster", no_cluster, "keep every above-table point (ablation)");
 }
@@ -110,6 +118,9 @@ int run_replay_bench(int argc, char** argv) {
   app.add_option("dir", o.dir, "folder of labelled .pcd files")->required();
   add_option_with_default(app, "--success-mm", o.success_mm, "success threshold on the centroid error (default {})");
   add_option_with_default(app, "--min-points", o.min_points, "ignore label groups with fewer valid points (default {})");
+  app.add_option("--scenes", o.scenes,
+                 "only these .pcd files of the folder, comma-separated (e.g. a held-out set: grasp/README.md)")
+      ->delimiter(',');
   bool no_cluster = false;
   add_og_options(app, o.og, no_cluster);
   app.add_format_option();

@@ -406,6 +406,21 @@ Result<BenchReport> run_replay_bench(const BenchOptions& opt) {
     const auto sa = a.filename().string(), sb = b.filename().string();
     return sa.size() != sb.size() ? sa.size() < sb.size() : sa < sb;
   });
+  if (!opt.scenes.empty()) {  // a named set: each name once, each a .pcd of the folder
+    std::vector<std::filesystem::path> chosen;
+    for (const std::string& name : opt.scenes) {
+      const auto found = std::find_if(files.begin(), files.end(), [&](const auto& f) { return f.filename() == name; });
+      if (found == files.end()) {
+        Error e = make_error("'" + name + "' is not a .pcd file of this folder", "--scenes");
+        e.file = opt.dir.string();
+        return e;
+      }
+      if (std::find(chosen.begin(), chosen.end(), *found) != chosen.end())
+        return make_error("'" + name + "' is named twice", "--scenes");
+      chosen.push_back(*found);
+    }
+    files = std::move(chosen);
+  }
   BenchReport rep;
   if (files.empty()) {
     Error e = make_error("no .pcd files", "dir");

@@ -1,4 +1,5 @@
 // Replay and replay-bench: library calls on synthetic scenes, and the real binary end to end.
+#include <array>
 #include <gtest/gtest.h>
 
 #include "support/test_support.h"
@@ -167,6 +168,48 @@ TEST(ReplayBench, RealScenesGiveTheReportedAccuracy) {
   const std::string table = format_bench_table(*rep);
   EXPECT_NE(table.find("| **all** | 30 | 50.7 | 47.9 | 6/30 |"), std::string::npos) << table;
   EXPECT_NE(table.find("Per box (30 boxes, one thread;"), std::string::npos) << table;
+}
+
+// grasp/README.md, "Tuning and held-out scenes": the parameters are the middle of the tuning
+// scenes' plateau (bench/grasp/tune_og.py); the held-out scenes were never used to choose them.
+TEST(ReplayBench, HeldOutScenesGiveTheReportedAccuracy) {
+  auto successes = [](std::vector<std::string> scenes) {
+    BenchOptions o;
+    o.dir = fs::path(IMDIAL_SOURCE_DIR) / "data" / "sample" / "scenes";
+    o.scenes = std::move(scenes);
+    auto rep = run_replay_bench(o);
+    EXPECT_TRUE(rep.ok()) << rep.error().str();
+    std::array<std::size_t, 3> n{};  // objects, ours, paper
+    if (!rep.ok()) return n;
+    for (const auto& row : rep->rows) n = {n[0] + 1, n[1] + row.ours.success, n[2] + row.paper.success};
+    return n;
+  };
+  const auto tuning = successes({"learn0.pcd", "learn8.pcd", "learn17.pcd", "learn25.pcd", "learn33.pcd", "learn40.pcd"});
+  EXPECT_EQ(tuning, (std::array<std::size_t, 3>{16, 16, 2}));
+  const auto held_out = successes({"learn3.pcd", "learn12.pcd", "learn20.pcd", "learn28.pcd", "learn36.pcd", "learn44.pcd"});
+  EXPECT_EQ(held_out, (std::array<std::size_t, 3>{14, 14, 4}));
+}
+
+TEST(ReplayBench, ScenesNamesASetInItsOrderAndRefusesNamesNotInTheFolder) {
+  BenchOptions o;
+  o.dir = fs::path(IMDIAL_SOURCE_DIR) / "data" / "sample" / "scenes";
+  o.scenes = {"learn12.pcd", "learn3.pcd"};
+  auto rep = run_replay_bench(o);
+  ASSERT_TRUE(rep.ok()) << rep.error().str();
+  ASSERT_EQ(rep->rows.size(), 4u);  // two objects each
+  EXPECT_EQ(rep->rows.front().file, "learn12.pcd");
+  EXPECT_EQ(rep->rows.back().file, "learn3.pcd");
+
+  o.scenes = {"learn3.pcd", "learn99.pcd"};
+  auto missing = run_replay_bench(o);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().field, "--scenes");
+  EXPECT_NE(missing.error().message.find("'learn99.pcd' is not a .pcd file of this folder"), std::string::npos)
+      << missing.error().str();
+  o.scenes = {"learn3.pcd", "learn3.pcd"};
+  auto twice = run_replay_bench(o);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.error().message.find("named twice"), std::string::npos) << twice.error().str();
 }
 
 TEST(ReplayBench, QuantileIsTheNearestRank) {

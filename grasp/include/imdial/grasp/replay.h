@@ -74,6 +74,8 @@ Status write_viz(const OrganizedCloud& cloud, const Box& box, const OgResult& re
 // ---- imdial replay-bench --------------------------------------------------------------------
 struct BenchOptions {
   std::filesystem::path dir;     // labelled .pcd files
+  // File names in `dir` to run on, in this order (a tuning or held-out set); empty: every .pcd.
+  std::vector<std::string> scenes;
   OgParams og;
   PaperParams paper;
   double success_mm = 20;
