@@ -286,7 +286,8 @@ def eval_rows(ctx):
     p_wall = med([r["seconds"] for r in got["numpy"]])
     cpu, p_cpu = med([r["cpu_seconds"] for r in got["imdial"]]), med([r["cpu_seconds"] for r in got["numpy"]])
     rows = [row("eval in memory: %d predictions, 1,000 bootstrap resamples, by split; counts agree" % preds,
-                "%s (%.2f CPU s)" % (fmt_s(wall), cpu), "`imdial::eval::evaluate`, 1 thread, median of 3 per process",
+                "%s (%.2f CPU s)" % (fmt_s(wall), cpu), "`imdial::eval::evaluate`, 1 thread, median of 3 per process; "
+                "the imdial binary's malloc (%s)" % got["imdial"][-1]["allocator"],
                 "%s (%.2f CPU s)" % (fmt_s(p_wall), p_cpu), "bench/eval/numpy_eval.py: numpy %s, median of 3 per process" %
                 numpy_version(), "%.1f×" % (p_wall / wall), "%.1f×" % (p_cpu / cpu), "—", "", started)]
     started = load()

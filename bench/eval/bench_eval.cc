@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
   }
   const Report& rep = *result.report;
   // A few numbers to compare with numpy (which must agree exactly on the counts).
-  std::printf("{\"impl\":\"imdial (C++)\",\"predictions\":%zu,\"bootstrap\":%d,\"repeat\":%d,\"seconds\":%.4f,\"best_seconds\":%.4f,"
+  std::printf("{\"impl\":\"imdial (C++)\",\"allocator\":\"" IMDIAL_ALLOCATOR_NAME "\",\"predictions\":%zu,\"bootstrap\":%d,\"repeat\":%d,\"seconds\":%.4f,\"best_seconds\":%.4f,"
               "\"cpu_seconds\":%.4f", preds.size(), bootstrap, repeat, med, best, med_cpu);
   for (const std::string& m : rep.methods) {
     const GroupRow* g = rep.find(m);

@@ -134,6 +134,9 @@ class OutputSet {
       s.file->stream().write(piece.data(), static_cast<std::streamsize>(piece.size()));
       bytes += piece.size();
     }
+    // Each 8 MiB, the kernel starts writing it out: the disk works while the rows are made, and
+    // the fsync at the end has little left to wait for (bench/RESULTS.md, the export's disk row).
+    s.file->start_writeback();
     ++s.rows;
     report_.files[s.file_index].rows++;
     report_.files[s.file_index].bytes += bytes;
