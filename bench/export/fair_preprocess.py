@@ -22,13 +22,13 @@ usage: fair_preprocess.py --data DIR --images DIR --out DIR [--train SPLIT...] [
   export.json (its manifest); this script writes only the TSV files.
   e.g. fair_preprocess.py --data D --images D/images --out OUT --train train val --eval val
 """
-import argparse
 import base64
 import csv
 import io
-import json
 import os
 from collections import OrderedDict
+
+from prograsp_rows import box_text, eval_rows, load_split, parse_args
 
 
 class ImageBase64Cache:
@@ -54,10 +54,6 @@ class ImageBase64Cache:
             _, old = self.entries.popitem(last=False)
             self.size -= len(old)
         return text
-
-
-def box_text(box):
-    return "{},{},{},{}".format(box[0], box[1], box[2], box[3])
 
 
 def vg_round0_text(cands):
@@ -112,39 +108,17 @@ def train_files(data, images, out, split, cache):
 
 
 def eval_file(data, images, out, split, cache):
-    def rows():
-        for idx, s in enumerate(data):
-            img = cache.get(os.path.join(images, s["image_name"]))
-            if split == "val":
-                history = "/".join([s["instruction"], s["question1"], s["answer1"]])
-                yield [idx, idx, box_text(s["bbox_cands"][s["gt_bbox"]]), history, img]
-            else:
-                flat = ",".join(str(v) for b in s["bbox_cands"] for v in b)
-                yield [idx, idx, flat, s["instruction"], img]
-
-    write(os.path.join(out, split + "_common.tsv"), rows())
+    rows = eval_rows(data, split, lambda s: cache.get(os.path.join(images, s["image_name"])))
+    write(os.path.join(out, split + "_common.tsv"), rows)
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--data", required=True)
-    ap.add_argument("--images", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--train", nargs="*", default=["train", "val"])
-    ap.add_argument("--eval", nargs="*", default=["val"])
-    ap.add_argument("--image-cache-mb", type=int, default=256)
-    a = ap.parse_args()
-    os.makedirs(a.out, exist_ok=True)
+    a = parse_args(lambda ap: ap.add_argument("--image-cache-mb", type=int, default=256))
     cache = ImageBase64Cache(a.image_cache_mb << 20)
-
-    def load(split):
-        with open(os.path.join(a.data, "prograsp_{}.json".format(split))) as f:
-            return json.load(f)
-
     for split in a.train:
-        train_files(load(split), a.images, a.out, split, cache)
+        train_files(load_split(a.data, split), a.images, a.out, split, cache)
     for split in a.eval:
-        eval_file(load(split), a.images, a.out, split, cache)
+        eval_file(load_split(a.data, split), a.images, a.out, split, cache)
 
 
 if __name__ == "__main__":

@@ -8,15 +8,15 @@ usage: reference_preprocess.py --data DIR --images DIR --out DIR [--train SPLIT.
   DIR/prograsp_{split}.json in; OUT/{split}_{vg,questioner,answerer}.tsv for --train splits,
   OUT/{split}_common.tsv for --eval splits (val: target box + dialogue; test: candidates + instruction).
 """
-import argparse
 import base64
 import csv
-import json
 import os
 from io import BytesIO
 
 import numpy as np
 from PIL import Image
+
+from prograsp_rows import box_text, eval_rows, load_split, parse_args
 
 
 def image_base64(path):
@@ -24,10 +24,6 @@ def image_base64(path):
     buf = BytesIO()
     img.save(buf, format=img.format)
     return base64.b64encode(buf.getvalue()).decode("utf-8")
-
-
-def box_text(box):
-    return "{},{},{},{}".format(box[0], box[1], box[2], box[3])
 
 
 def write(path, rows):
@@ -64,33 +60,16 @@ def train_files(data, images, out, split):
 
 
 def eval_file(data, images, out, split):
-    def rows():
-        for idx, s in enumerate(data):
-            img = image_base64(os.path.join(images, s["image_name"]))
-            if split == "val":
-                history = "/".join([s["instruction"], s["question1"], s["answer1"]])
-                yield [idx, idx, box_text(s["bbox_cands"][s["gt_bbox"]]), history, img]
-            else:
-                flat = ",".join(str(v) for b in s["bbox_cands"] for v in b)
-                yield [idx, idx, flat, s["instruction"], img]
-
-    write(os.path.join(out, split + "_common.tsv"), rows())
+    rows = eval_rows(data, split, lambda s: image_base64(os.path.join(images, s["image_name"])))
+    write(os.path.join(out, split + "_common.tsv"), rows)
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--data", required=True)
-    ap.add_argument("--images", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--train", nargs="*", default=["train", "val"])
-    ap.add_argument("--eval", nargs="*", default=["val"])
-    a = ap.parse_args()
-    os.makedirs(a.out, exist_ok=True)
-    load = lambda split: json.load(open(os.path.join(a.data, "prograsp_{}.json".format(split))))
+    a = parse_args()
     for split in a.train:
-        train_files(load(split), a.images, a.out, split)
+        train_files(load_split(a.data, split), a.images, a.out, split)
     for split in a.eval:
-        eval_file(load(split), a.images, a.out, split)
+        eval_file(load_split(a.data, split), a.images, a.out, split)
 
 
 if __name__ == "__main__":

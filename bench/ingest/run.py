@@ -18,6 +18,8 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+from run_all import med as median, same_file  # noqa: E402  (bench/run_all.py: one copy of each)
 
 
 def timed(cmd, stdout=None):
@@ -32,21 +34,6 @@ def timed(cmd, stdout=None):
     if os.waitstatus_to_exitcode(status) != 0:
         sys.exit("failed: %s\n%s" % (" ".join(cmd), err))
     return wall, ru.ru_maxrss * 1024, err, ru.ru_utime + ru.ru_stime
-
-
-def same_bytes(a, b):
-    with open(a, "rb") as fa, open(b, "rb") as fb:
-        while True:
-            x, y = fa.read(1 << 20), fb.read(1 << 20)
-            if x != y:
-                return False
-            if not x:
-                return True
-
-
-def median(xs):
-    xs = sorted(xs)
-    return xs[len(xs) // 2] if len(xs) % 2 else (xs[len(xs) // 2 - 1] + xs[len(xs) // 2]) / 2
 
 
 def against_python(a, export, images, size):
@@ -110,7 +97,7 @@ def against_base(a, export, images, size):
         ratio = {}
         for k, what in ((0, "wall"), (3, "CPU")):
             ratio[what] = median([r[k] for r in runs[(job, "new")]]) / median([r[k] for r in runs[(job, "old")]])
-        same = same_bytes(outputs[(job, "old")], outputs[(job, "new")])
+        same = same_file(outputs[(job, "old")], outputs[(job, "new")])
         print("%s: new / old median wall %.3f (%+.1f %%), CPU %.3f (%+.1f %%); outputs byte-identical: %s" % (
             job, ratio["wall"], 100 * (ratio["wall"] - 1), ratio["CPU"], 100 * (ratio["CPU"] - 1), same))
     for job in jobs:
