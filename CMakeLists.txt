@@ -40,9 +40,30 @@ find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-# Data shipped with the source (word lists, prompts, configs); the binary finds it here unless
-# IMDIAL_DATA_DIR is set at run time.
-set(IMDIAL_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+# What the binary reads at run time lives under DATADIR/imdial and LIBDIR/imdial, installed by
+# `cmake --install` and mirrored in the build tree (symbolic links to the sources), so the program
+# finds them relative to itself in both (formats/install_layout.h). imdial_share(DEST SRC) puts
+# the file or folder SRC at share/imdial/DEST in both places.
+include(GNUInstallDirs)
+set(IMDIAL_SHARE_BUILD_DIR "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/imdial")
+function(imdial_share dest src)
+  get_filename_component(_parent "${IMDIAL_SHARE_BUILD_DIR}/${dest}" DIRECTORY)
+  file(MAKE_DIRECTORY "${_parent}")
+  file(CREATE_LINK "${src}" "${IMDIAL_SHARE_BUILD_DIR}/${dest}" SYMBOLIC)
+  get_filename_component(_dest_dir "${CMAKE_INSTALL_DATADIR}/imdial/${dest}" DIRECTORY)
+  get_filename_component(_name "${dest}" NAME)
+  if(IS_DIRECTORY "${src}")
+    install(DIRECTORY "${src}/" DESTINATION "${CMAKE_INSTALL_DATADIR}/imdial/${dest}")
+  else()
+    install(FILES "${src}" DESTINATION "${_dest_dir}" RENAME "${_name}")
+  endif()
+endfunction()
+# The data the commands read (word lists, prompts, Label Studio configs, the category list); the
+# sample dataset and the examples stay in the source tree.
+imdial_share(data/labelstudio "${CMAKE_CURRENT_SOURCE_DIR}/data/labelstudio")
+imdial_share(data/prompts "${CMAKE_CURRENT_SOURCE_DIR}/data/prompts")
+imdial_share(data/words "${CMAKE_CURRENT_SOURCE_DIR}/data/words")
+imdial_share(data/categories.txt "${CMAKE_CURRENT_SOURCE_DIR}/data/categories.txt")
 
 # Libraries, bottom layer first; a folder joins the build when it has a CMakeLists.txt.
 set(IMDIAL_LIBRARY_FOLDERS formats converters validators eval runtime grasp annotator CACHE STRING
@@ -50,6 +71,13 @@ set(IMDIAL_LIBRARY_FOLDERS formats converters validators eval runtime grasp anno
 foreach(dir IN LISTS IMDIAL_LIBRARY_FOLDERS)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
     add_subdirectory(${dir})
+  endif()
+endforeach()
+# The libraries (static archives) and their public headers, for programs built against imdial.
+foreach(dir IN LISTS IMDIAL_LIBRARY_FOLDERS)
+  if(TARGET imdial_${dir})
+    install(TARGETS imdial_${dir} ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+    install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/include/" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
   endif()
 endforeach()
 option(IMDIAL_BUILD_TOOLS "Build the imdial binary (needs every library folder)" ON)

@@ -37,10 +37,11 @@ add_custom_command(
   VERBATIM)
 add_custom_target(imdial_annotator_web ALL DEPENDS "${_stamp}")
 add_dependencies(imdial_annotator imdial_annotator_web)
-# Defaults for the imdial binary (and the tests): the bundle in this build tree, the page sources.
-target_compile_definitions(imdial_annotator INTERFACE
-  IMDIAL_ANNOTATOR_DEFAULT_LSF_DIR="${IMDIAL_LSF_DIR}"
-  IMDIAL_ANNOTATOR_DEFAULT_WEB_DIR="${IMDIAL_ANNOTATOR_WEB_DIR}")
+# What `imdial annotate` serves: the page and the bundle, at share/imdial/annotator/{web,lsf},
+# installed and mirrored in the build tree (CMakeLists.txt, imdial_share).
+imdial_share(annotator/web "${IMDIAL_ANNOTATOR_WEB_DIR}")
+file(MAKE_DIRECTORY "${IMDIAL_LSF_DIR}")  # filled by npm ci at build time; the link is made now
+imdial_share(annotator/lsf "${IMDIAL_LSF_DIR}")
 # cpp-httplib's default listen backlog is 5: with dozens of browsers/clients reconnecting for
 # every save (Connection: close), connections overflow the accept queue and fail with read
 # errors under load. 128 is the usual somaxconn.

@@ -250,6 +250,9 @@ def export_rows(ctx):
     p_wall, p_cpu = med([r.wall for r in got["python"]]), med([r.cpu for r in got["python"]])
     d_wall = med([r.wall for r in got["dd"]])
     dd_mb = (max(1, size["bytes"] >> 20) << 20) / 1e6
+    # The disk's rate drifts over a run (other tenants of the VM's storage): each round's export
+    # is set against the dd of the same round, and the median of those ratios is the figure.
+    paired = med([(mb / e.wall) / (dd_mb / d.wall) for e, d in zip(got["imdial"], got["dd"])])
     for n in ("imdial", "python", "dd"):
         clean(n)
     work_name = "export all --compat reference, %d dialogues over %d images: %.0f MB of TSV" % (dialogues, n_images, mb)
@@ -261,8 +264,8 @@ def export_rows(ctx):
             "%.1f×" % (p_wall / wall), "%.1f×" % (p_cpu / cpu), "—", "", started),
         row(work_name + ": write bandwidth", "%.0f MB/s" % (mb / wall), "as above",
             "%.0f MB/s" % (dd_mb / d_wall), "`dd if=/dev/zero bs=1M conv=fdatasync`, the same size, same disk",
-            "%.2f of the disk" % ((mb / wall) / (dd_mb / d_wall)), "", "≥ 0.8 of the disk",
-            "yes" if (mb / wall) / (dd_mb / d_wall) >= 0.8 else "**no**", started),
+            "%.2f of the disk (median of the rounds' ratios)" % paired, "", "≥ 0.8 of the disk",
+            "yes" if paired >= 0.8 else "**no**", started),
     ]
 
 

@@ -2,6 +2,7 @@
 add_library(imdial_formats
   src/atomic_file.cc
   src/input_file.cc
+  src/install_layout.cc
   src/box.cc
   src/chart.cc
   src/drawing.cc
@@ -35,5 +36,10 @@ target_link_libraries(imdial_image_codecs PRIVATE opencv_imgcodecs opencv_core)
 target_include_directories(imdial_image_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(imdial_image_codecs PROPERTIES CXX_VISIBILITY_PRESET hidden)
 add_dependencies(imdial_formats imdial_image_codecs)
-target_compile_definitions(imdial_formats PRIVATE
-  IMDIAL_IMAGE_CODECS_MODULE="$<TARGET_FILE:imdial_image_codecs>")
+# Built where it is installed, relative to the build folder (LIBDIR/imdial), so the program finds
+# it the same way in both (install_layout.h); only the relative names are compiled in.
+set_target_properties(imdial_image_codecs PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/imdial")
+install(TARGETS imdial_image_codecs LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}/imdial")
+set_source_files_properties(src/install_layout.cc PROPERTIES COMPILE_DEFINITIONS
+  "IMDIAL_INSTALL_DATADIR=\"${CMAKE_INSTALL_DATADIR}\";IMDIAL_INSTALL_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\";IMDIAL_IMAGE_CODECS_FILE=\"$<TARGET_FILE_NAME:imdial_image_codecs>\"")

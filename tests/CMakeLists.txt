@@ -31,3 +31,12 @@ endforeach()
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME layering COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/scripts/check-layering.py"
                                "${PROJECT_SOURCE_DIR}")
+
+# Installing: `cmake --install` into a prefix that is then moved, and the installed binary used
+# from there (tests/install/check_install.sh; README "Install").
+if(IMDIAL_BUILD_TOOLS)
+  add_test(NAME install.RunsFromAMovedPrefix
+           COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh" "${CMAKE_BINARY_DIR}" "${PROJECT_SOURCE_DIR}"
+                   "${CMAKE_INSTALL_BINDIR}" "${CMAKE_INSTALL_LIBDIR}" "${CMAKE_INSTALL_DATADIR}")
+  set_tests_properties(install.RunsFromAMovedPrefix PROPERTIES TIMEOUT 600)
+endif()

@@ -4,7 +4,6 @@
 # What every command shares (cli.h), a library of its own so that tests/tools tests it directly.
 add_library(imdial_cli STATIC cli.cc)
 target_include_directories(imdial_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(imdial_cli PRIVATE IMDIAL_DEFAULT_DATA_DIR="${IMDIAL_DATA_DIR}")
 target_link_libraries(imdial_cli PUBLIC imdial_formats CLI11::CLI11)
 
 add_executable(imdial
@@ -31,8 +30,8 @@ add_executable(imdial
   cmd_synth.cc
   cmd_annotate.cc
 )
-target_compile_definitions(imdial PRIVATE IMDIAL_VERSION="${PROJECT_VERSION}"
-                                          IMDIAL_DEFAULT_DATA_DIR="${IMDIAL_DATA_DIR}")
+target_compile_definitions(imdial PRIVATE IMDIAL_VERSION="${PROJECT_VERSION}")
+install(TARGETS imdial RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
 target_link_libraries(imdial PRIVATE imdial_cli imdial_converters imdial_formats CLI11::CLI11)
 target_link_libraries(imdial PRIVATE imdial_eval)
 target_link_libraries(imdial PRIVATE imdial_runtime)

@@ -106,11 +106,6 @@ void add_format_option(CLI::App& app, OutputFormat& format) {
       ->check(CLI::IsMember({"text", "json"}));
 }
 
-std::filesystem::path data_dir() {
-  const char* env = std::getenv("IMDIAL_DATA_DIR");
-  return env && *env ? std::filesystem::path(env) : std::filesystem::path(IMDIAL_DEFAULT_DATA_DIR);
-}
-
 std::string choices_help(std::string text, std::string_view default_name) {
   return detail::check_marked_default(std::move(text), [&](std::string_view name) { return name == default_name; });
 }

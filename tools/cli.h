@@ -17,6 +17,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "imdial/formats/install_layout.h"
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/box.h"
 #include "imdial/formats/error.h"
@@ -86,9 +87,8 @@ void report_warnings(const std::vector<std::string>& warnings);
 // Adds --format text|json.
 void add_format_option(CLI::App& app, OutputFormat& format);
 
-// The shipped data (word lists, prompts, Label Studio configs): $IMDIAL_DATA_DIR when set and
-// not empty, else the source tree's data/ the binary was built with.
-std::filesystem::path data_dir();
+// The shipped data (word lists, prompts, Label Studio configs) is imdial::data_dir()
+// (formats/install_layout.h): $IMDIAL_DATA_DIR, else share/imdial/data beside the program.
 
 // ---- Help texts that name defaults ----------------------------------------------------------
 // A command binds its options to the members of a default-constructed options struct, so while

@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "image_codecs_api.h"
+#include "imdial/formats/install_layout.h"
 
 namespace imdial::image_codecs {
 namespace {
@@ -16,13 +17,12 @@ const Api& api() {
   static const Api* table = nullptr;
   static std::string failure;
   std::call_once(once, [] {
-    const char* env = std::getenv("IMDIAL_IMAGE_CODECS");
-    const std::string path = env && *env ? env : IMDIAL_IMAGE_CODECS_MODULE;
+    const std::string path = image_codecs_module().string();
     void* handle = dlopen(path.c_str(), RTLD_LAZY | RTLD_LOCAL);
     if (!handle) {
       const char* why = dlerror();
       failure = "cannot load the image codecs module '" + path + "': " + (why ? why : "unknown reason") +
-                " (build it, or set IMDIAL_IMAGE_CODECS to its path)";
+                " (it is installed beside the program as lib/imdial/...; or set IMDIAL_IMAGE_CODECS to its path)";
       return;
     }
     auto entry = reinterpret_cast<const Api* (*)()>(dlsym(handle, "imdial_image_codecs_api"));

@@ -7,6 +7,7 @@ imdial_test(test_formats
   atomic_file_test.cc
   input_file_test.cc
   media_paths_test.cc
+  install_layout_test.cc
   hash_test.cc
   lines_test.cc
   chart_test.cc

@@ -3,8 +3,9 @@
 // first use. Debian's libopencv_imgcodecs links GDAL, GDCM, HEIF and ~120 other shared libraries;
 // loading them cost ~0.13 s at the start of every imdial command, most of which never touch an
 // image. The codecs live in a small module (libimdial_image_codecs.so) that links OpenCV's and is
-// opened with dlopen the first time one of these is called. It is looked for at the path it was
-// built to, or at $IMDIAL_IMAGE_CODECS when set (a moved build). When it cannot be loaded these
+// opened with dlopen the first time one of these is called. It is looked for beside the program
+// (install_layout.h: LIBDIR/imdial, installed or in the build tree), or at $IMDIAL_IMAGE_CODECS
+// when set. When it cannot be loaded these
 // throw ImageCodecsUnavailable, naming the path and the loader's reason.
 //
 // Libraries call these, never cv::imread & co. directly: they do not link libopencv_imgcodecs, so

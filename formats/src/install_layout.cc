@@ -1,0 +1,55 @@
+#include "imdial/formats/install_layout.h"
+
+#include <cstdlib>
+#include <system_error>
+
+namespace imdial {
+namespace {
+
+std::filesystem::path from_env(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::filesystem::path(v) : std::filesystem::path();
+}
+
+}  // namespace
+
+std::optional<std::filesystem::path> program_dir() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec || exe.empty()) return std::nullopt;
+  return exe.parent_path();
+}
+
+std::optional<std::filesystem::path> install_root() {
+  const auto dir = program_dir();
+  if (!dir) return std::nullopt;
+  std::filesystem::path p = *dir;
+  for (int up = 0; up < 3 && p.has_relative_path(); ++up) {
+    p = p.parent_path();
+    std::error_code ec;
+    if (std::filesystem::is_directory(p / IMDIAL_INSTALL_DATADIR / "imdial", ec)) return p;
+  }
+  return std::nullopt;
+}
+
+std::filesystem::path share_dir() {
+  if (auto root = install_root()) return *root / IMDIAL_INSTALL_DATADIR / "imdial";
+  const auto dir = program_dir();
+  return (dir ? dir->parent_path() : std::filesystem::path("..")) / IMDIAL_INSTALL_DATADIR / "imdial";
+}
+
+std::filesystem::path data_dir() {
+  auto env = from_env("IMDIAL_DATA_DIR");
+  return env.empty() ? share_dir() / "data" : env;
+}
+
+std::filesystem::path image_codecs_module() {
+  auto env = from_env("IMDIAL_IMAGE_CODECS");
+  if (!env.empty()) return env;
+  const auto root = install_root();
+  const auto dir = program_dir();
+  const std::filesystem::path base = root ? *root : (dir ? dir->parent_path() : std::filesystem::path(".."));
+  return base / IMDIAL_INSTALL_LIBDIR / "imdial" / IMDIAL_IMAGE_CODECS_FILE;
+}
+
+}  // namespace imdial
