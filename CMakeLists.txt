@@ -73,13 +73,70 @@ foreach(dir IN LISTS IMDIAL_LIBRARY_FOLDERS)
     add_subdirectory(${dir})
   endif()
 endforeach()
-# The libraries (static archives) and their public headers, for programs built against imdial.
+# The libraries (static archives) and their public headers, for programs built against imdial:
+# the CMake package `find_package(imdial CONFIG)` gives them as imdial::formats, imdial::eval, ...,
+# and finds their Debian dependencies itself (README "Install").
+set(_imdial_exported)
 foreach(dir IN LISTS IMDIAL_LIBRARY_FOLDERS)
   if(TARGET imdial_${dir})
-    install(TARGETS imdial_${dir} ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+    list(APPEND _imdial_exported imdial_${dir})
     install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/include/" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
   endif()
 endforeach()
+install(TARGETS ${_imdial_exported} EXPORT imdialTargets ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+set(_imdial_cmake_dir "${CMAKE_INSTALL_LIBDIR}/cmake/imdial")
+install(EXPORT imdialTargets NAMESPACE imdial:: DESTINATION "${_imdial_cmake_dir}")
+include(CMakePackageConfigHelpers)
+# What the exported targets link, found again in the consumer's project: each a Debian package
+# (scripts/install-deps.sh). PCL and CHOLMOD are linked by their library files (grasp/CMakeLists.txt).
+# (file(WRITE): the @...@ are for configure_package_config_file below.)
+file(WRITE "${CMAKE_BINARY_DIR}/imdialConfig.cmake.in" [=[
+@PACKAGE_INIT@
+# Where the installed imdial keeps its run-time files (formats/install_layout.h): a program of
+# yours can pass imdial_DATA_DIR where an options struct asks for the data folder. Set first:
+# the dependencies' own package files redefine PACKAGE_PREFIX_DIR.
+set_and_check(imdial_DATA_DIR "@PACKAGE_IMDIAL_INSTALL_SHARE@/data")
+include(CMakeFindDependencyMacro)
+find_dependency(Threads)
+find_dependency(simdjson)
+find_dependency(OpenSSL)
+find_dependency(OpenCV COMPONENTS core imgproc img_hash)
+find_dependency(Eigen3 NO_MODULE)
+find_dependency(assimp)
+find_dependency(liblzf)
+if(@IMDIAL_WITH_ANNOTATOR@)  # imdial::annotator serves over cpp-httplib
+  find_dependency(PkgConfig)
+  pkg_check_modules(IMDIAL_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+endif()
+include("${CMAKE_CURRENT_LIST_DIR}/imdialTargets.cmake")
+check_required_components(imdial)
+]=])
+set(IMDIAL_INSTALL_SHARE "${CMAKE_INSTALL_DATADIR}/imdial")
+if(TARGET imdial_annotator)
+  set(IMDIAL_WITH_ANNOTATOR ON)
+else()
+  set(IMDIAL_WITH_ANNOTATOR OFF)
+endif()
+configure_package_config_file("${CMAKE_BINARY_DIR}/imdialConfig.cmake.in" "${CMAKE_BINARY_DIR}/imdialConfig.cmake"
+  INSTALL_DESTINATION "${_imdial_cmake_dir}" PATH_VARS IMDIAL_INSTALL_SHARE)
+write_basic_package_version_file("${CMAKE_BINARY_DIR}/imdialConfigVersion.cmake" COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_BINARY_DIR}/imdialConfig.cmake" "${CMAKE_BINARY_DIR}/imdialConfigVersion.cmake"
+  DESTINATION "${_imdial_cmake_dir}")
+# `cpack -G DEB` in the build folder: one Debian package of the install above. dpkg-shlibdeps
+# lists the shared libraries the binary and the module need; the -dev packages are what the CMake
+# package's imported targets link and include (its find_dependency calls).
+set(CPACK_PACKAGE_NAME imdial)
+set(CPACK_PACKAGE_VENDOR "imdial")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "IM-Dial dataset and PROGrasp toolkit: ingest, validate, export, run, evaluate, grasp replay")
+set(CPACK_PACKAGE_CONTACT "imdial developers <imdial@localhost>")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "libsimdjson-dev, libssl-dev, libopencv-dev, libeigen3-dev, libassimp-dev, liblzf-dev, libpcl-dev, libsuitesparse-dev, libcpp-httplib-dev, pkg-config")
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_COMPRESSION_TYPE gzip)
+include(CPack)
 option(IMDIAL_BUILD_TOOLS "Build the imdial binary (needs every library folder)" ON)
 if(IMDIAL_BUILD_TOOLS)
   add_subdirectory(tools)

@@ -16,5 +16,7 @@ add_library(imdial_converters
   src/export_prompts.cc
   src/export_tsv.cc
 )
-target_include_directories(imdial_converters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(imdial_converters PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(imdial_converters PROPERTIES EXPORT_NAME converters)  # imdial::converters in the CMake package
 target_link_libraries(imdial_converters PUBLIC imdial_formats)

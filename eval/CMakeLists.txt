@@ -12,6 +12,8 @@ add_library(imdial_eval
   src/stats.cc
   src/viz.cc
 )
-target_include_directories(imdial_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(imdial_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(imdial_eval PROPERTIES EXPORT_NAME eval)  # imdial::eval in the CMake package
 target_link_libraries(imdial_eval PUBLIC imdial_formats PRIVATE opencv_core opencv_imgproc)
 target_include_directories(imdial_eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -22,12 +22,17 @@ add_library(imdial_formats
   src/record.cc
   src/text.cc
 )
-target_include_directories(imdial_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(imdial_formats PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(imdial_formats PROPERTIES EXPORT_NAME formats)  # imdial::formats in the CMake package
 find_package(Threads REQUIRED)  # line_blocks.h parses on several threads
 target_link_libraries(imdial_formats
   PUBLIC simdjson::simdjson Threads::Threads opencv_core ${CMAKE_DL_LIBS}
   PRIVATE OpenSSL::Crypto opencv_imgproc)  # imgproc draws the charts and the scene pictures
 target_include_directories(imdial_formats SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+if(IMDIAL_SANITIZE)  # a program linking the sanitized archives (the CMake package) needs the runtimes
+  target_link_options(imdial_formats INTERFACE -fsanitize=address,undefined)
+endif()
 
 # OpenCV's codecs, in a module opened on first use (image_codecs.h says why). No library links
 # opencv_imgcodecs; a direct cv::imread in one fails to link.

@@ -21,7 +21,9 @@ add_library(imdial_runtime
   src/sweep.cc
   src/sweep_plot.cc
 )
-target_include_directories(imdial_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(imdial_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(imdial_runtime PROPERTIES EXPORT_NAME runtime)  # imdial::runtime in the CMake package
 # eval is public: DialogueOptions holds its IoU arithmetic (eval/score.h).
 target_link_libraries(imdial_runtime PUBLIC imdial_formats imdial_eval PRIVATE opencv_core opencv_imgproc)
 target_include_directories(imdial_runtime SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -6,7 +6,7 @@ SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 PKGS=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git curl
   libopencv-dev libeigen3-dev libpcl-dev libassimp-dev assimp-testmodels libsuitesparse-dev liblzf-dev
   libjemalloc-dev
   libsimdjson-dev libcli11-dev libfmt-dev libspdlog-dev libssl-dev libcpp-httplib-dev
@@ -25,4 +25,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 else
   echo "install-deps: all packages present" >&2
+fi
+# Debian's nodejs comes without npm (a package of its own); NodeSource's bundles it, and Debian's
+# npm would conflict with that one. So npm only when the nodejs installed has none.
+if ! command -v npm >/dev/null 2>&1; then
+  echo "install-deps: nodejs has no npm: installing Debian's npm" >&2
+  $SUDO apt-get install -y -qq --no-install-recommends npm >/dev/null
 fi

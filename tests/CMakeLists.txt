@@ -40,3 +40,16 @@ if(IMDIAL_BUILD_TOOLS)
                    "${CMAKE_INSTALL_BINDIR}" "${CMAKE_INSTALL_LIBDIR}" "${CMAKE_INSTALL_DATADIR}")
   set_tests_properties(install.RunsFromAMovedPrefix PROPERTIES TIMEOUT 600)
 endif()
+
+# The CMake package: a program configured against the installed prefix with find_package(imdial)
+# (tests/package/check_package.sh; README "Install").
+if(IMDIAL_BUILD_TOOLS)
+  add_test(NAME package.FindPackageFromThePrefix
+           COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/package/check_package.sh" "${CMAKE_BINARY_DIR}" "${PROJECT_SOURCE_DIR}"
+                   "${CMAKE_INSTALL_BINDIR}")
+  set_tests_properties(package.FindPackageFromThePrefix PROPERTIES TIMEOUT 900)
+endif()
+if(IMDIAL_BUILD_TOOLS)
+  add_test(NAME package.DebianPackage COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/package/check_deb.sh" "${CMAKE_BINARY_DIR}")
+  set_tests_properties(package.DebianPackage PROPERTIES TIMEOUT 900)
+endif()

@@ -11,7 +11,9 @@ add_library(imdial_validators
   src/stats.cc
   src/validate.cc
 )
-target_include_directories(imdial_validators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(imdial_validators PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(imdial_validators PROPERTIES EXPORT_NAME validators)  # imdial::validators in the CMake package
 target_link_libraries(imdial_validators
   PUBLIC imdial_formats
   PRIVATE imdial_eval opencv_core opencv_img_hash)

@@ -26,8 +26,13 @@ imdial="$P/$bindir/imdial"
 
 # Nothing the program runs with names the trees it came from (the lookups used to be compiled-in
 # paths). The static archives keep their debug information, which names the sources: they are
-# for building against, not read at run time.
-for tree in "$src" "$build"; do
+# for building against, not read at run time. A sanitizer build's binary names its source files
+# (AddressSanitizer's records of globals), so there only the folders a lookup would use count.
+names=("$src" "$build")
+if grep -qa __asan_init "$imdial"; then
+  names=("$src/data" "$src/annotator/web" "$build/annotator-web" "$build/$libdir" "$build/$datadir")
+fi
+for tree in "${names[@]}"; do
   if grep -rlaF "$tree" "$P/$bindir" "$P/$libdir/imdial" "$P/$datadir/imdial" > "$tmp/named"; then
     fail "installed files name $tree: $(head -3 "$tmp/named" | tr '\n' ' ')"
   fi
