@@ -17,6 +17,7 @@ option(IMDIAL_WERROR "Treat warnings as errors" OFF)
 option(IMDIAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(IMDIAL_BUILD_BENCH "Build the Google Benchmark programs (bench/; the bench scripts turn it on)" OFF)
 option(IMDIAL_FUZZ "Build the libFuzzer harnesses in tests/fuzz (needs clang; implies ASan+UBSan)" OFF)
+option(IMDIAL_ANNOTATOR "Build the web annotator (imdial annotate): needs npm, which fetches its front end once per machine" ON)
 
 add_compile_options(-Wall -Wextra)
 if(IMDIAL_WERROR)
@@ -68,6 +69,10 @@ imdial_share(data/categories.txt "${CMAKE_CURRENT_SOURCE_DIR}/data/categories.tx
 # Libraries, bottom layer first; a folder joins the build when it has a CMakeLists.txt.
 set(IMDIAL_LIBRARY_FOLDERS formats converters validators eval runtime grasp annotator CACHE STRING
     "Library folders to build, bottom layer first (a subset builds only those, e.g. for fuzzing)")
+if(NOT IMDIAL_ANNOTATOR)  # everything else builds and tests with no npm and no network
+  set(IMDIAL_LIBRARY_FOLDERS ${IMDIAL_LIBRARY_FOLDERS})
+  list(REMOVE_ITEM IMDIAL_LIBRARY_FOLDERS annotator)
+endif()
 foreach(dir IN LISTS IMDIAL_LIBRARY_FOLDERS)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
     add_subdirectory(${dir})

@@ -17,28 +17,31 @@ target_link_libraries(imdial_annotator
   PRIVATE imdial_converters imdial_validators PkgConfig::IMDIAL_HTTPLIB simdjson::simdjson)
 
 # The Label Studio Frontend bundle (@heartexlabs/label-studio@1.4.0, pinned by package-lock.json)
-# and playwright-core for the browser test: fetched from the npm registry at BUILD time into the
-# build tree, never committed, served by the annotator from there (no CDN).
+# and playwright-core for the browser test: fetched from the npm registry at build time, never
+# committed, served by the annotator itself (no CDN). They are kept in one folder per machine and
+# lock file (fetch_bundle.cmake), which every build tree of the machine uses: the normal, the
+# sanitizer and the fuzz trees fetch it once between them. The imdial binary does not depend on
+# the fetch, so an offline build with an empty cache still builds it; the fetch fails, saying so.
 find_program(IMDIAL_NPM npm REQUIRED)
-set(IMDIAL_ANNOTATOR_NPM_DIR "${CMAKE_BINARY_DIR}/annotator-web" CACHE INTERNAL "")
+file(SHA256 "${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json" _lock_hash)
+string(SUBSTRING "${_lock_hash}" 0 16 _lock_hash)
+if(NOT "$ENV{XDG_CACHE_HOME}" STREQUAL "")
+  set(_cache_root "$ENV{XDG_CACHE_HOME}/imdial")
+elseif(NOT "$ENV{HOME}" STREQUAL "")
+  set(_cache_root "$ENV{HOME}/.cache/imdial")
+else()
+  set(_cache_root "${CMAKE_BINARY_DIR}")
+endif()
+set(IMDIAL_NPM_CACHE_DIR "${_cache_root}/annotator-web" CACHE PATH
+    "Where the annotator's npm bundle is kept, one folder per package-lock.json, for every build tree of the machine")
+set(IMDIAL_ANNOTATOR_NPM_DIR "${IMDIAL_NPM_CACHE_DIR}/${_lock_hash}" CACHE INTERNAL "")
 set(IMDIAL_LSF_DIR "${IMDIAL_ANNOTATOR_NPM_DIR}/node_modules/@heartexlabs/label-studio/build/static" CACHE INTERNAL "")
 set(IMDIAL_ANNOTATOR_WEB_DIR "${CMAKE_CURRENT_SOURCE_DIR}/web" CACHE INTERNAL "")
-set(_stamp "${IMDIAL_ANNOTATOR_NPM_DIR}/npm-ci.stamp")
-file(MAKE_DIRECTORY "${IMDIAL_ANNOTATOR_NPM_DIR}")
-# A stamp, not main.js, is the output: npm gives unpacked files a fixed 1985 mtime.
-add_custom_command(
-  OUTPUT "${_stamp}"
-  COMMAND ${CMAKE_COMMAND} -E make_directory "${IMDIAL_ANNOTATOR_NPM_DIR}"
-  COMMAND ${CMAKE_COMMAND} -E copy "${CMAKE_CURRENT_SOURCE_DIR}/package.json"
-          "${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json" "${IMDIAL_ANNOTATOR_NPM_DIR}/"
-  COMMAND ${IMDIAL_NPM} ci --ignore-scripts --no-audit --no-fund --loglevel=error
-  COMMAND ${CMAKE_COMMAND} -E touch "${_stamp}"
-  WORKING_DIRECTORY "${IMDIAL_ANNOTATOR_NPM_DIR}"
-  DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/package.json" "${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json"
-  COMMENT "npm ci: Label Studio Frontend 1.4.0 and playwright-core into ${IMDIAL_ANNOTATOR_NPM_DIR}"
+add_custom_target(imdial_annotator_web ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR} -DCACHE=${IMDIAL_ANNOTATOR_NPM_DIR} -DNPM=${IMDIAL_NPM}
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/fetch_bundle.cmake"
+  COMMENT "The Label Studio Frontend 1.4.0 bundle and playwright-core in ${IMDIAL_ANNOTATOR_NPM_DIR} (npm ci once per machine)"
   VERBATIM)
-add_custom_target(imdial_annotator_web ALL DEPENDS "${_stamp}")
-add_dependencies(imdial_annotator imdial_annotator_web)
 # What `imdial annotate` serves: the page and the bundle, at share/imdial/annotator/{web,lsf},
 # installed and mirrored in the build tree (CMakeLists.txt, imdial_share).
 imdial_share(annotator/web "${IMDIAL_ANNOTATOR_WEB_DIR}")

@@ -37,7 +37,7 @@ add_test(NAME layering COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/scrip
 if(IMDIAL_BUILD_TOOLS)
   add_test(NAME install.RunsFromAMovedPrefix
            COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh" "${CMAKE_BINARY_DIR}" "${PROJECT_SOURCE_DIR}"
-                   "${CMAKE_INSTALL_BINDIR}" "${CMAKE_INSTALL_LIBDIR}" "${CMAKE_INSTALL_DATADIR}")
+                   "${CMAKE_INSTALL_BINDIR}" "${CMAKE_INSTALL_LIBDIR}" "${CMAKE_INSTALL_DATADIR}" "$<TARGET_EXISTS:imdial_annotator>")
   set_tests_properties(install.RunsFromAMovedPrefix PROPERTIES TIMEOUT 600)
 endif()
 
@@ -50,6 +50,10 @@ if(IMDIAL_BUILD_TOOLS)
   set_tests_properties(package.FindPackageFromThePrefix PROPERTIES TIMEOUT 900)
 endif()
 if(IMDIAL_BUILD_TOOLS)
-  add_test(NAME package.DebianPackage COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/package/check_deb.sh" "${CMAKE_BINARY_DIR}")
+  add_test(NAME package.DebianPackage COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/package/check_deb.sh" "${CMAKE_BINARY_DIR}"
+                   "$<TARGET_EXISTS:imdial_annotator>")
   set_tests_properties(package.DebianPackage PROPERTIES TIMEOUT 900)
 endif()
+add_test(NAME build.AnnotatorOffNeedsNoNpm
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/package/check_annotator_off.sh" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(build.AnnotatorOffNeedsNoNpm PROPERTIES TIMEOUT 300)

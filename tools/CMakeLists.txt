@@ -28,7 +28,6 @@ add_executable(imdial
   cmd_sweep.cc
   cmd_replay.cc
   cmd_synth.cc
-  cmd_annotate.cc
 )
 target_compile_definitions(imdial PRIVATE IMDIAL_VERSION="${PROJECT_VERSION}")
 install(TARGETS imdial RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
@@ -37,7 +36,11 @@ target_link_libraries(imdial PRIVATE imdial_eval)
 target_link_libraries(imdial PRIVATE imdial_runtime)
 target_link_libraries(imdial PRIVATE imdial_validators)
 target_link_libraries(imdial PRIVATE imdial_grasp)
-target_link_libraries(imdial PRIVATE imdial_annotator)
+if(TARGET imdial_annotator)  # -DIMDIAL_ANNOTATOR=OFF: `imdial annotate` says it was left out
+  target_sources(imdial PRIVATE cmd_annotate.cc)
+  target_link_libraries(imdial PRIVATE imdial_annotator)
+  target_compile_definitions(imdial PRIVATE IMDIAL_WITH_ANNOTATOR=1)
+endif()
 
 # The allocator. Ingest and eval make many small, short-lived strings and vectors on worker
 # threads, and glibc's malloc cost a fifth of the ingest's time; jemalloc (Debian libjemalloc-dev)

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "imdial/formats/text.h"
 
 namespace imdial::tools {
@@ -33,6 +34,14 @@ constexpr Command kCommands[] = {
 };
 
 }  // namespace
+
+#ifndef IMDIAL_WITH_ANNOTATOR
+int run_annotate(int, char**) {
+  return report_error(make_error("this imdial was built without the annotator (-DIMDIAL_ANNOTATOR=OFF): "
+                                 "configure with -DIMDIAL_ANNOTATOR=ON (needs npm) to have it",
+                                 "annotate"));
+}
+#endif
 
 std::span<const Command> commands() { return kCommands; }
 

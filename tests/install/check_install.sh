@@ -4,11 +4,13 @@
 # config, ingest (the image codecs module), validate (the word lists), export (the prompts),
 # train-baseline + run, and annotate (the page and the Label Studio Frontend bundle). The installed
 # files must not name the source or the build folder, so nothing can reach either tree.
-#   tests/install/check_install.sh BUILD_DIR SOURCE_DIR [BINDIR LIBDIR DATADIR]  (GNUInstallDirs' names)
+#   tests/install/check_install.sh BUILD_DIR SOURCE_DIR [BINDIR LIBDIR DATADIR ANNOTATOR]
+# (GNUInstallDirs' names; ANNOTATOR 0 for a build with -DIMDIAL_ANNOTATOR=OFF, whose annotate must
+# then say it was left out.)
 set -euo pipefail
 build="$(cd "$1" && pwd)"
 src="$(cd "$2" && pwd)"
-bindir="${3:-bin}" libdir="${4:-lib}" datadir="${5:-share}"
+bindir="${3:-bin}" libdir="${4:-lib}" datadir="${5:-share}" annotator="${6:-1}"
 tmp="$(mktemp -d "${TMPDIR:-/tmp}/imdial-install-test.XXXXXX")"
 server=""
 cleanup() {
@@ -54,6 +56,12 @@ cmp -s config.xml "$P/$datadir/imdial/data/labelstudio/imdial.xml" || fail "labe
 "$imdial" run sample.imdial.jsonl --modules baseline:model.json --user oracle -o traces.jsonl > /dev/null || fail "run"
 [ -s traces.jsonl ] || fail "run wrote no traces"
 
+if [ "$annotator" = 0 ]; then
+  if "$imdial" annotate sample.imdial.jsonl --images images > annotate.out 2>&1; then fail "annotate ran in a build without it"; fi
+  grep -q "built without the annotator" annotate.out || fail "annotate without the annotator: $(cat annotate.out)"
+  echo "installed into a moved prefix: every command ran from it (built without the annotator)"
+  exit 0
+fi
 # annotate: serve, wait for its URL line (generous ceiling, fails loudly), fetch the page and the bundle.
 "$imdial" annotate sample.imdial.jsonl --images images --port 0 > annotate.out 2>&1 &
 server=$!
