@@ -8,7 +8,8 @@ function(imdial_test name)
   target_compile_definitions(${name} PRIVATE
     IMDIAL_TEST_DATA="${IMDIAL_TESTS_DIR}/data"
     IMDIAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    IMDIAL_BINARY="$<$<TARGET_EXISTS:imdial>:$<TARGET_FILE:imdial>>")
+    IMDIAL_BINARY="$<$<TARGET_EXISTS:imdial>:$<TARGET_FILE:imdial>>"
+    IMDIAL_TEST_WITH_ANNOTATOR=$<TARGET_EXISTS:imdial_annotator>)  # 0 with -DIMDIAL_ANNOTATOR=OFF
   # End-to-end tests run the binary: build it first (when this build has it).
   if(TARGET imdial)
     add_dependencies(${name} imdial)

@@ -36,7 +36,12 @@ constexpr Command kCommands[] = {
 }  // namespace
 
 #ifndef IMDIAL_WITH_ANNOTATOR
-int run_annotate(int, char**) {
+// Built with -DIMDIAL_ANNOTATOR=OFF: the command is listed, its help says why it is absent, and
+// running it is an error that says how to have it.
+int run_annotate(int argc, char** argv) {
+  CommandApp app("annotate", "The web annotator: not in this build (configured with -DIMDIAL_ANNOTATOR=OFF).");
+  app.allow_extras();
+  if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   return report_error(make_error("this imdial was built without the annotator (-DIMDIAL_ANNOTATOR=OFF): "
                                  "configure with -DIMDIAL_ANNOTATOR=ON (needs npm) to have it",
                                  "annotate"));

@@ -20,7 +20,11 @@ TEST(InstallLayout, TheBuildTreeMirrorsTheInstalledFolders) {
   EXPECT_TRUE(fs::exists(data_dir() / "labelstudio" / "imdial.xml")) << data_dir();
   EXPECT_TRUE(fs::exists(data_dir() / "words" / "yes.txt")) << data_dir();
   EXPECT_TRUE(fs::exists(data_dir() / "prompts" / "reference.json")) << data_dir();
-  EXPECT_TRUE(fs::exists(share_dir() / "annotator" / "web" / "index.html")) << share_dir();
+  if (IMDIAL_TEST_WITH_ANNOTATOR) {  // -DIMDIAL_ANNOTATOR=OFF installs no page
+    EXPECT_TRUE(fs::exists(share_dir() / "annotator" / "web" / "index.html")) << share_dir();
+  } else {
+    EXPECT_FALSE(fs::exists(share_dir() / "annotator")) << share_dir();
+  }
   EXPECT_TRUE(fs::exists(image_codecs_module())) << image_codecs_module();
   // The program's own folder is below the root it found (bin/ installed; tests/formats/ here).
   const auto dir = program_dir();

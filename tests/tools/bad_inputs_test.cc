@@ -30,6 +30,8 @@ std::vector<BadCase> cases() {
     BadCase c;
     c.name = e.path().stem().string();
     c.expected = e.path();
+    // A build without the annotator has no `imdial annotate` to feed bad input to.
+    if (!IMDIAL_TEST_WITH_ANNOTATOR && testing::slurp(c.expected).rfind("# imdial annotate ", 0) == 0) continue;
     for (const auto& f : fs::directory_iterator(kBad)) {
       const std::string fname = f.path().filename().string();
       if (fname.rfind(c.name + ".", 0) == 0 && f.path().extension() != ".expected") c.input = f.path();
