@@ -11,6 +11,13 @@ std::filesystem::path from_env(const char* name) {
   return v && *v ? std::filesystem::path(v) : std::filesystem::path();
 }
 
+// The install root, or where it would be for a program in P/bin (named in messages when missing).
+std::filesystem::path root_or_expected() {
+  if (auto root = install_root()) return *root;
+  const auto dir = program_dir();
+  return dir ? dir->parent_path() : std::filesystem::path("..");
+}
+
 }  // namespace
 
 std::optional<std::filesystem::path> program_dir() {
@@ -32,11 +39,7 @@ std::optional<std::filesystem::path> install_root() {
   return std::nullopt;
 }
 
-std::filesystem::path share_dir() {
-  if (auto root = install_root()) return *root / IMDIAL_INSTALL_DATADIR / "imdial";
-  const auto dir = program_dir();
-  return (dir ? dir->parent_path() : std::filesystem::path("..")) / IMDIAL_INSTALL_DATADIR / "imdial";
-}
+std::filesystem::path share_dir() { return root_or_expected() / IMDIAL_INSTALL_DATADIR / "imdial"; }
 
 std::filesystem::path data_dir() {
   auto env = from_env("IMDIAL_DATA_DIR");
@@ -45,11 +48,7 @@ std::filesystem::path data_dir() {
 
 std::filesystem::path image_codecs_module() {
   auto env = from_env("IMDIAL_IMAGE_CODECS");
-  if (!env.empty()) return env;
-  const auto root = install_root();
-  const auto dir = program_dir();
-  const std::filesystem::path base = root ? *root : (dir ? dir->parent_path() : std::filesystem::path(".."));
-  return base / IMDIAL_INSTALL_LIBDIR / "imdial" / IMDIAL_IMAGE_CODECS_FILE;
+  return env.empty() ? root_or_expected() / IMDIAL_INSTALL_LIBDIR / "imdial" / IMDIAL_IMAGE_CODECS_FILE : env;
 }
 
 }  // namespace imdial
