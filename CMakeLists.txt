@@ -66,6 +66,15 @@ imdial_share(data/prompts "${CMAKE_CURRENT_SOURCE_DIR}/data/prompts")
 imdial_share(data/words "${CMAKE_CURRENT_SOURCE_DIR}/data/words")
 imdial_share(data/categories.txt "${CMAKE_CURRENT_SOURCE_DIR}/data/categories.txt")
 
+# imdial_library(NAME SOURCES...): the library of the folder NAME: imdial_NAME, with its public
+# headers in NAME/include, exported by the CMake package as imdial::NAME.
+function(imdial_library name)
+  add_library(imdial_${name} ${ARGN})
+  target_include_directories(imdial_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  set_target_properties(imdial_${name} PROPERTIES EXPORT_NAME ${name})
+endfunction()
+
 # Libraries, bottom layer first; a folder joins the build when it has a CMakeLists.txt.
 set(IMDIAL_LIBRARY_FOLDERS formats converters validators eval runtime grasp annotator CACHE STRING
     "Library folders to build, bottom layer first (a subset builds only those, e.g. for fuzzing)")

@@ -5,13 +5,10 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMDIAL_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
-add_library(imdial_annotator
+imdial_library(annotator
   src/annotator.cc
   src/server.cc
 )
-target_include_directories(imdial_annotator PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(imdial_annotator PROPERTIES EXPORT_NAME annotator)  # imdial::annotator in the CMake package
 target_link_libraries(imdial_annotator
   PUBLIC imdial_formats
   PRIVATE imdial_converters imdial_validators PkgConfig::IMDIAL_HTTPLIB simdjson::simdjson)

@@ -1,6 +1,6 @@
 # imdial_converters: dataset formats other than IM-Dial itself, and conversions between them.
 # Depends on imdial_formats only.
-add_library(imdial_converters
+imdial_library(converters
   src/dataset_formats.cc
   src/prograsp_json.cc
   src/labelstudio_assemble.cc
@@ -16,7 +16,4 @@ add_library(imdial_converters
   src/export_prompts.cc
   src/export_tsv.cc
 )
-target_include_directories(imdial_converters PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(imdial_converters PROPERTIES EXPORT_NAME converters)  # imdial::converters in the CMake package
 target_link_libraries(imdial_converters PUBLIC imdial_formats)

@@ -1,5 +1,5 @@
 # imdial_formats: the bottom layer. Depends only on third-party libraries.
-add_library(imdial_formats
+imdial_library(formats
   src/atomic_file.cc
   src/input_file.cc
   src/install_layout.cc
@@ -22,9 +22,6 @@ add_library(imdial_formats
   src/record.cc
   src/text.cc
 )
-target_include_directories(imdial_formats PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(imdial_formats PROPERTIES EXPORT_NAME formats)  # imdial::formats in the CMake package
 find_package(Threads REQUIRED)  # line_blocks.h parses on several threads
 target_link_libraries(imdial_formats
   PUBLIC simdjson::simdjson Threads::Threads opencv_core ${CMAKE_DL_LIBS}

@@ -21,7 +21,7 @@ foreach(c ${_pcl_components})
   list(APPEND _pcl_libs ${IMDIAL_PCL_${c}})
 endforeach()
 
-add_library(imdial_grasp
+imdial_library(grasp
   src/pcd.cc
   src/depth.cc
   src/og.cc
@@ -32,9 +32,6 @@ add_library(imdial_grasp
   src/fill.cc
   src/replay.cc
 )
-target_include_directories(imdial_grasp PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(imdial_grasp PROPERTIES EXPORT_NAME grasp)  # imdial::grasp in the CMake package
 target_link_libraries(imdial_grasp PUBLIC imdial_formats Eigen3::Eigen PRIVATE ${_pcl_libs} opencv_core opencv_imgproc assimp::assimp cholmod liblzf::liblzf)
 target_include_directories(imdial_grasp SYSTEM PRIVATE ${IMDIAL_PCL_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
 set_source_files_properties(src/og.cc PROPERTIES COMPILE_DEFINITIONS

@@ -2,7 +2,7 @@
 # (process protocol, recorded, built-in baseline), simulated and human users.
 # Depends on imdial_formats and imdial_eval (every hit and upper bound it counts is eval's
 # score.h); the sweep plot and run --draw draw through formats' chart.h and drawing.h.
-add_library(imdial_runtime
+imdial_library(runtime
   src/modules.cc
   src/wire.cc
   src/process.cc
@@ -21,9 +21,6 @@ add_library(imdial_runtime
   src/sweep.cc
   src/sweep_plot.cc
 )
-target_include_directories(imdial_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(imdial_runtime PROPERTIES EXPORT_NAME runtime)  # imdial::runtime in the CMake package
 # eval is public: DialogueOptions holds its IoU arithmetic (eval/score.h).
 target_link_libraries(imdial_runtime PUBLIC imdial_formats imdial_eval PRIVATE opencv_core opencv_imgproc)
 target_include_directories(imdial_runtime SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -3,7 +3,7 @@
 # OpenCV: img_hash for near-duplicate images, the imgcodecs header for its IMREAD_* flags (img_hash
 # is opencv_contrib, Debian libopencv-contrib-dev). The charts are formats' chart.h.
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs img_hash)
-add_library(imdial_validators
+imdial_library(validators
   src/dataset.cc
   src/lexicon.cc
   src/rules.cc
@@ -11,9 +11,6 @@ add_library(imdial_validators
   src/stats.cc
   src/validate.cc
 )
-target_include_directories(imdial_validators PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set_target_properties(imdial_validators PROPERTIES EXPORT_NAME validators)  # imdial::validators in the CMake package
 target_link_libraries(imdial_validators
   PUBLIC imdial_formats
   PRIVATE imdial_eval opencv_core opencv_img_hash)
