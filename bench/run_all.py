@@ -22,6 +22,7 @@ import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -39,39 +40,27 @@ class Run:
 
 
 def run(cmd, stdout=None, env=None, then_sync=False):
-    """Runs cmd to completion; a non-zero exit ends the whole run (a benchmark of a failure is no
-    figure). stdout: None = captured and returned, else a file path. then_sync: the time includes
-    a `sync` after the process (for commands whose product must be on disk)."""
-    out_f = open(stdout, "wb") if stdout else subprocess.PIPE
-    t0 = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=out_f, stderr=subprocess.PIPE, env=env)
-    captured, err = p.communicate()
-    if then_sync:
-        os.sync()
-    wall = time.perf_counter() - t0
-    if stdout:
-        out_f.close()
-    if p.returncode != 0:
-        die("failed (exit %d): %s\n%s" % (p.returncode, " ".join(cmd), err.decode(errors="replace")[-2000:]))
-    return Run(wall, None, 0, (captured or b"").decode(errors="replace"))
-
-
-def run_usage(cmd, stdout=None, env=None, then_sync=False):
-    """As run(), with the child's CPU time and peak RSS (from wait4)."""
-    out_f = open(stdout, "wb") if stdout else subprocess.DEVNULL
-    t0 = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=out_f, stderr=subprocess.PIPE, env=env)
-    err = p.stderr.read()
-    _, status, ru = os.wait4(p.pid, 0)
-    if then_sync:
-        os.sync()
-    wall = time.perf_counter() - t0
-    if stdout:
-        out_f.close()
-    code = os.waitstatus_to_exitcode(status)
-    if code != 0:
-        die("failed (exit %d): %s\n%s" % (code, " ".join(cmd), err.decode(errors="replace")[-2000:]))
-    return Run(wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss * 1024, err.decode(errors="replace"))
+    """Runs cmd to completion and returns its wall time, CPU time and peak RSS (from wait4) and,
+    when stdout is None, what it printed; else stdout is the file it writes to. A non-zero exit
+    ends the whole run (a benchmark of a failure is no figure). then_sync: the time includes a
+    `sync` after the process (for commands whose product must be on disk). Both streams go to
+    files, so a chatty child never blocks on a full pipe."""
+    with tempfile.TemporaryFile() as err, (open(stdout, "wb") if stdout else tempfile.TemporaryFile()) as out:
+        t0 = time.perf_counter()
+        p = subprocess.Popen(cmd, stdout=out, stderr=err, env=env)
+        _, status, ru = os.wait4(p.pid, 0)
+        if then_sync:
+            os.sync()
+        wall = time.perf_counter() - t0
+        p.returncode = os.waitstatus_to_exitcode(status)
+        if p.returncode != 0:
+            err.seek(0)
+            die("failed (exit %d): %s\n%s" % (p.returncode, " ".join(cmd), err.read().decode(errors="replace")[-2000:]))
+        text = ""
+        if not stdout:
+            out.seek(0)
+            text = out.read().decode(errors="replace")
+    return Run(wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss * 1024, text)
 
 
 def interleave(sides, rounds, before=None):
@@ -128,9 +117,9 @@ def ingest_rows(ctx, tasks):
         run([PY, os.path.join(HERE, "ingest", "make_export.py"), work, "--tasks", str(tasks)])
     py_out, cc_out, one_out = (os.path.join(work, n) for n in ("python.jsonl", "imdial.jsonl", "imdial-1.jsonl"))
     sides = [
-        ("python", lambda: run_usage([PY, os.path.join(HERE, "ingest", "convert_python.py"), export, py_out, images])),
-        ("imdial", lambda: run_usage([ctx.imdial, "ingest", "labelstudio", export, "-o", cc_out, "--images", images])),
-        ("imdial-1", lambda: run_usage([ctx.imdial, "ingest", "labelstudio", export, "-o", one_out, "--images", images,
+        ("python", lambda: run([PY, os.path.join(HERE, "ingest", "convert_python.py"), export, py_out, images])),
+        ("imdial", lambda: run([ctx.imdial, "ingest", "labelstudio", export, "-o", cc_out, "--images", images])),
+        ("imdial-1", lambda: run([ctx.imdial, "ingest", "labelstudio", export, "-o", one_out, "--images", images,
                                         "--threads", "1"])),
     ]
     got = interleave(sides, ctx.rounds)
@@ -164,8 +153,8 @@ def boxes_rows(ctx, tasks):
         run([PY, os.path.join(HERE, "ingest", "make_export.py"), work, "--tasks", str(tasks)])
     py_out, cc_out = os.path.join(work, "boxes-python.jsonl"), os.path.join(work, "boxes-imdial.jsonl")
     got = interleave([
-        ("python", lambda: run_usage([PY, os.path.join(HERE, "ingest", "boxes_python.py"), export, py_out])),
-        ("imdial", lambda: run_usage([ctx.imdial, "labelstudio", "boxes", export], stdout=cc_out)),
+        ("python", lambda: run([PY, os.path.join(HERE, "ingest", "boxes_python.py"), export, py_out])),
+        ("imdial", lambda: run([ctx.imdial, "labelstudio", "boxes", export], stdout=cc_out)),
     ], ctx.rounds)
     with open(py_out) as a, open(cc_out) as b:
         n = 0
@@ -223,11 +212,11 @@ def export_rows(ctx):
 
     def dd():
         mib = max(1, size["bytes"] >> 20)
-        return run_usage(["dd", "if=/dev/zero", "of=" + outs["dd"], "bs=1M", "count=%d" % mib, "conv=fdatasync",
+        return run(["dd", "if=/dev/zero", "of=" + outs["dd"], "bs=1M", "count=%d" % mib, "conv=fdatasync",
                           "status=none"])
 
     def imdial_export():
-        r = run_usage([ctx.imdial, "export", "all", dataset, "-o", outs["imdial"], "--compat", "reference"], then_sync=True)
+        r = run([ctx.imdial, "export", "all", dataset, "-o", outs["imdial"], "--compat", "reference"], then_sync=True)
         size["bytes"] = sum(os.path.getsize(os.path.join(outs["imdial"], f)) for f in os.listdir(outs["imdial"]))
         return r
 
@@ -235,7 +224,7 @@ def export_rows(ctx):
     clean("imdial")
     got = interleave([
         ("imdial", imdial_export),
-        ("python", lambda: run_usage([PY, os.path.join(HERE, "export", "fair_preprocess.py"), "--data", data, "--images",
+        ("python", lambda: run([PY, os.path.join(HERE, "export", "fair_preprocess.py"), "--data", data, "--images",
                                       os.path.join(data, "images"), "--out", outs["python"], "--train", "train", "val",
                                       "--eval", "val"], then_sync=True)),
         ("dd", dd),
@@ -294,7 +283,7 @@ def eval_rows(ctx):
                 "%s (%.2f CPU s)" % (fmt_s(p_wall), p_cpu), "bench/eval/numpy_eval.py: numpy %s, median of 3 per process" %
                 numpy_version(), "%.1f×" % (p_wall / wall), "%.1f×" % (p_cpu / cpu), "—", "", started)]
     started = load()
-    e2e = interleave([("imdial", lambda: run_usage([
+    e2e = interleave([("imdial", lambda: run([
         ctx.imdial, "eval", os.path.join(work, "bench.predictions.jsonl"), "--dataset", os.path.join(work, "bench.imdial.jsonl"),
         "--by", "split", "--bootstrap", "1000", "--format", "json", "-o", os.path.join(work, "report.json")]))],
         max(3, ctx.rounds))
@@ -320,8 +309,8 @@ def validate_rows(ctx):
     if not os.path.exists(f):
         run([os.path.join(ctx.build, "bench", "validate", "imdial_gen_dataset"), "100000", f, "--seed", "1"])
     got = interleave([
-        ("imdial", lambda: run_usage([ctx.imdial, "validate", f])),
-        ("python", lambda: run_usage([PY, "-c", "import json, sys\nwith open(sys.argv[1]) as f:\n"
+        ("imdial", lambda: run([ctx.imdial, "validate", f])),
+        ("python", lambda: run([PY, "-c", "import json, sys\nwith open(sys.argv[1]) as f:\n"
                                       "    n = sum(1 for line in f if json.loads(line))\n", f])),
     ], ctx.rounds)
     wall, cpu = med([r.wall for r in got["imdial"]]), med([r.cpu for r in got["imdial"]])
