@@ -20,6 +20,13 @@ option(IMDIAL_FUZZ "Build the libFuzzer harnesses in tests/fuzz (needs clang; im
 option(IMDIAL_ANNOTATOR "Build the web annotator (imdial annotate): needs npm, which fetches its front end once per machine" ON)
 
 add_compile_options(-Wall -Wextra)
+# The static libraries also go into the Python module (a shared object).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Debian's interpreter: the Python module and its tests use Debian's python3-dev, pybind11-dev,
+# python3-pytest and python3-torch, which a pyenv or virtualenv python3 earlier on PATH lacks.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter (the module is built for it)")
+endif()
 if(IMDIAL_WERROR)
   add_compile_options(-Werror)
 endif()

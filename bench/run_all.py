@@ -14,6 +14,7 @@ The inputs are generated, seeded, under --work (default BUILD/bench-work) and ke
 run. --quick runs smaller inputs and fewer rounds, for a check in a few minutes; its rows say so.
 """
 import argparse
+import glob
 import json
 import os
 import platform
@@ -301,13 +302,19 @@ def numpy_version():
     return run([PY, "-c", "import numpy; print(numpy.__version__)"]).out.strip()
 
 
-def validate_rows(ctx):
-    started = load()
+def dialogues_100k(ctx):
+    """The seeded 100,000-dialogue file of the validate and Python rows."""
     work = os.path.join(ctx.work, "validate")
     os.makedirs(work, exist_ok=True)
     f = os.path.join(work, "bench.imdial.jsonl")
     if not os.path.exists(f):
         run([os.path.join(ctx.build, "bench", "validate", "imdial_gen_dataset"), "100000", f, "--seed", "1"])
+    return f
+
+
+def validate_rows(ctx):
+    started = load()
+    f = dialogues_100k(ctx)
     got = interleave([
         ("imdial", lambda: run([ctx.imdial, "validate", f])),
         ("python", lambda: run([PY, "-c", "import json, sys\nwith open(sys.argv[1]) as f:\n"
@@ -319,6 +326,42 @@ def validate_rows(ctx):
                 "%s (%.2f CPU s)" % (fmt_s(wall), cpu), "default threads: %d parse workers" % ctx.threads,
                 "%s (%.2f CPU s)" % (fmt_s(p_wall), p_cpu), "`json.loads` of every line, no rules (a floor), 1 thread",
                 "%.2f×" % (p_wall / wall), "%.2f×" % (p_cpu / cpu), "< 5 s", "yes" if wall < 5 else "**no**", started)]
+
+
+def python_rows(ctx):
+    """The Python module (issue 21): reading a file, and the VG Dataset against decoding alone. Both
+    sides of each row alternate in one process (bench/python/python_compare.py)."""
+    started = load()
+    site = [d for d in glob.glob(os.path.join(ctx.build, "lib", "python3*", "site-packages")) if os.path.isdir(d)]
+    if not site:
+        die("the Python module is not built in %s (python3-dev and pybind11-dev: scripts/install-deps.sh)" % ctx.build)
+    env = dict(os.environ, PYTHONPATH=site[0])
+    compare = os.path.join(HERE, "python", "python_compare.py")
+    f = dialogues_100k(ctx)
+    got = json.loads(run([PY, compare, "read", f, str(ctx.rounds)], env=env).out)["sides"]
+    i, j = got["imdial"], got["json"]
+    rows = [row("read 100,000 dialogues (%.0f MB) into Python objects" % (os.path.getsize(f) / 1e6),
+                "%s (%.2f CPU s)" % (fmt_s(i["wall"]), i["cpu"]),
+                "`imdial.read`: typed Records; %d parse workers, objects made on the calling thread meanwhile" % ctx.threads,
+                "%s (%.2f CPU s)" % (fmt_s(j["wall"]), j["cpu"]), "`json.loads` of every line into dicts, 1 thread",
+                "%.1f×" % (j["wall"] / i["wall"]), "%.1f×" % (j["cpu"] / i["cpu"]), "≥ 10×",
+                "yes" if j["wall"] / i["wall"] >= 10 else "**no**", started)]
+    started = load()
+    sample = os.path.join(ctx.work, "python", "sample.imdial.jsonl")
+    if not os.path.exists(sample):
+        data = os.path.join(ROOT, "data", "sample")
+        os.makedirs(os.path.dirname(sample), exist_ok=True)
+        run([ctx.imdial, "ingest", "labelstudio", os.path.join(data, "labelstudio-export.json"), "--images",
+             os.path.join(data, "images"), "-o", sample])
+    got = json.loads(run([PY, compare, "vg", sample, str(ctx.rounds)], env=env).out)["sides"]
+    d, dec, pil = got["dataset"], got["decode"], got["pil"]
+    share = dec["wall"] / d["wall"]
+    rows.append(row("iterate `imdial.torch.VGDataset` over the sample: %d items (640×480 PNG each)" % d["n"],
+                    fmt_s(d["wall"]), "items in order, 1 process, no DataLoader workers",
+                    fmt_s(dec["wall"]), "decoding alone: `imdial.read_image` of the same images (PIL: %s)" % fmt_s(pil["wall"]),
+                    "decoding is %.0f %% of the time" % (100 * share), "", "limited by decoding (≥ 90 %)",
+                    "yes" if share >= 0.9 else "**no**", started))
+    return rows
 
 
 def grasp_rows(ctx):
@@ -467,7 +510,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="smaller inputs, fewer rounds: a check in a few minutes")
     ap.add_argument("--work", help="where inputs are generated and kept (default BUILD/bench-work)")
     ap.add_argument("--results", help="RESULTS.md to rewrite between this mode's markers")
-    ap.add_argument("--only", help="comma-separated: ingest,boxes,export,eval,validate,grasp,fill,replay,runtime")
+    ap.add_argument("--only", help="comma-separated: ingest,boxes,export,eval,validate,python,grasp,fill,replay,runtime")
     a = ap.parse_args()
 
     class Ctx:
@@ -494,6 +537,7 @@ def main():
             ("export", lambda: export_rows(ctx)),
             ("eval", lambda: eval_rows(ctx)),
             ("validate", lambda: validate_rows(ctx)),
+            ("python", lambda: python_rows(ctx)),
             ("grasp", lambda: grasp_rows(ctx)),
             ("fill", lambda: fill_rows(ctx)),
             ("replay", lambda: replay_rows(ctx)),

@@ -11,7 +11,7 @@ PKGS=(
   libjemalloc-dev
   libsimdjson-dev libcli11-dev libfmt-dev libspdlog-dev libssl-dev libcpp-httplib-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-numpy python3-scipy python3-pil python3-open3d
+  python3 python3-dev pybind11-dev python3-numpy python3-scipy python3-pil python3-open3d python3-pytest python3-torch
   nodejs
   chromium
 )

@@ -38,7 +38,8 @@ add_test(NAME layering COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/scrip
 if(IMDIAL_BUILD_TOOLS)
   add_test(NAME install.RunsFromAMovedPrefix
            COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh" "${CMAKE_BINARY_DIR}" "${PROJECT_SOURCE_DIR}"
-                   "${CMAKE_INSTALL_BINDIR}" "${CMAKE_INSTALL_LIBDIR}" "${CMAKE_INSTALL_DATADIR}" "$<TARGET_EXISTS:imdial_annotator>")
+                   "${CMAKE_INSTALL_BINDIR}" "${CMAKE_INSTALL_LIBDIR}" "${CMAKE_INSTALL_DATADIR}" "$<TARGET_EXISTS:imdial_annotator>"
+                   "$<$<TARGET_EXISTS:_imdial>:${IMDIAL_PYTHON_INSTALL_DIR}>" "${Python3_EXECUTABLE}")
   set_tests_properties(install.RunsFromAMovedPrefix PROPERTIES TIMEOUT 600)
 endif()
 
@@ -58,3 +59,15 @@ endif()
 add_test(NAME build.AnnotatorOffNeedsNoNpm
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/package/check_annotator_off.sh" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(build.AnnotatorOffNeedsNoNpm PROPERTIES TIMEOUT 300)
+
+# The Python module (tools/python): its pytest files under tests/tools/python, one ctest each, run
+# with Debian's python3-pytest against the build tree's package (which mirrors the installed one).
+if(TARGET _imdial)
+  foreach(part records operations torch modules)
+    add_test(NAME python.${part}
+             COMMAND Python3::Interpreter -m pytest -q -p no:cacheprovider "test_${part}.py"
+             WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/tools/python")
+    set_tests_properties(python.${part} PROPERTIES TIMEOUT 900 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/${IMDIAL_PYTHON_INSTALL_DIR};IMDIAL_BINARY=$<TARGET_FILE:imdial>;IMDIAL_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

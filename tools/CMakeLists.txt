@@ -63,3 +63,10 @@ elseif(NOT _imdial_allocator STREQUAL "system")
 endif()
 target_compile_definitions(imdial PRIVATE IMDIAL_ALLOCATOR_NAME="${_imdial_allocator}")
 set(IMDIAL_BINARY_ALLOCATOR ${_imdial_allocator} PARENT_SCOPE)
+
+# The Python module (tools/python). Not in sanitizer builds: an extension module under ASan needs
+# the sanitizer runtime preloaded into the interpreter, which is no longer the program under test.
+option(IMDIAL_PYTHON "Build the Python module (needs python3-dev and pybind11-dev)" ON)
+if(IMDIAL_PYTHON AND NOT IMDIAL_SANITIZE)
+  add_subdirectory(python)
+endif()

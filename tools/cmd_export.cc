@@ -14,7 +14,7 @@ int run_export(int argc, char** argv) {
   std::string module;
   std::string layout, quant, compat;  // parsed when given
   std::string format;                 // the report format; ofa-tsv|jsonl: the old spelling of --as
-  std::string prompts = "reference";  // resolved in data_dir() below
+  std::string prompts = "reference";  // converters::prompt_set_file resolves it
   std::size_t cache_mb = opt.image_cache_bytes >> 20;
   CommandApp app("export",
                  "Write the training files of the PROGrasp modules (VG, Q-gen, A-int) and the evaluation "
@@ -67,7 +67,7 @@ int run_export(int argc, char** argv) {
     opt.quant = *q;
   }
   if (int rc = parse_if_given(app, "--compat", compat, converters::parse_export_compat, opt.compat); rc >= 0) return rc;
-  opt.prompts = prompts == "reference" ? data_dir() / "prompts" / "reference.json" : std::filesystem::path(prompts);
+  opt.prompts = converters::prompt_set_file(prompts);
   opt.image_cache_bytes = cache_mb << 20;
 
   converters::ExportReport report = converters::export_dataset(opt);

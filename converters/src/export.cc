@@ -367,6 +367,36 @@ std::string export_manifest(const ExportOptions& o, const ExampleSettings& s, co
 
 }  // namespace
 
+ExampleSettings example_settings(const ExportOptions& o, PromptSet prompts) {
+  const bool compat = o.compat == ExportCompat::kReference;
+  ExampleSettings settings;
+  settings.prompts = std::move(prompts);
+  settings.vg_quant = {o.bins, o.quant.value_or(compat ? QuantMode::kFloor : QuantMode::kRound)};
+  settings.qa_quant = {o.bins, o.quant.value_or(QuantMode::kRound)};
+  settings.compat_reference = compat;
+  settings.repair_texts = !compat;
+  return settings;
+}
+
+bool build_record_examples(const Record& rec, std::int64_t index, std::span<const ExportModule> modules,
+                           const ExampleSettings& settings, ExampleCounts& counts, std::size_t& skipped_by_split,
+                           std::vector<ExportExample>& out) {
+  bool any_module = false;
+  for (ExportModule m : modules) {
+    if (!module_takes(m, rec.split)) {
+      ++skipped_by_split;
+      continue;
+    }
+    any_module = true;
+    build_examples(rec, index, m, settings, counts, out);
+  }
+  if (any_module) {
+    if (settings.compat_reference && rec.rounds.size() > 1) counts.rounds_beyond_first += rec.rounds.size() - 1;
+    count_text_repairs(rec, settings, counts);
+  }
+  return any_module;
+}
+
 ExportReport export_dataset(const ExportOptions& o) {
   ExportReport report;
   if (auto s = o.check(); !s) {
@@ -384,12 +414,7 @@ ExportReport export_dataset(const ExportOptions& o) {
     return report;
   }
   const bool compat = o.compat == ExportCompat::kReference;
-  ExampleSettings settings;
-  settings.prompts = std::move(prompts).value();
-  settings.vg_quant = {o.bins, o.quant.value_or(compat ? QuantMode::kFloor : QuantMode::kRound)};
-  settings.qa_quant = {o.bins, o.quant.value_or(QuantMode::kRound)};
-  settings.compat_reference = compat;
-  settings.repair_texts = !compat;
+  const ExampleSettings settings = example_settings(o, std::move(prompts).value());
 
   std::ifstream in;
   if (auto s = ImdialReader::open(o.dataset, in); !s) {
@@ -407,7 +432,7 @@ ExportReport export_dataset(const ExportOptions& o) {
   ReadOptions read_options;
   read_options.check_unique_ids = false;
   ImdialReader reader(read_options);
-  std::map<Split, std::int64_t> next_index;  // idx column: position within the split
+  SplitIndex split_index;  // idx column: position within the split
   std::vector<ExportExample> examples;
   std::string row;
   // Returns false (stop reading) when a write fails.
@@ -416,21 +441,9 @@ ExportReport export_dataset(const ExportOptions& o) {
     for (Error& e : check_region_boxes(rec, o.clip, report.counts.boxes_clipped))
       report.errors.push_back(at_line(std::move(e), o.dataset.string(), line));
     if (!report.errors.empty()) return true;  // nothing will be written: only look for more errors
-    const std::int64_t index = next_index[rec.split]++;
     examples.clear();
-    bool any_module = false;
-    for (ExportModule m : o.modules) {
-      if (!module_takes(m, rec.split)) {
-        ++report.skipped_by_split;
-        continue;
-      }
-      any_module = true;
-      build_examples(rec, index, m, settings, report.counts, examples);
-    }
-    if (any_module) {
-      if (compat && rec.rounds.size() > 1) report.counts.rounds_beyond_first += rec.rounds.size() - 1;
-      count_text_repairs(rec, settings, report.counts);
-    }
+    build_record_examples(rec, split_index.next(rec.split), o.modules, settings, report.counts,
+                          report.skipped_by_split, examples);
     // After an error nothing will be written: only look for more errors.
     if (examples.empty() || !report.errors.empty() || !reader.errors().empty()) return true;
     if (auto s = check_image_file(o.dataset, rec, o.roots); !s) {

@@ -2,6 +2,7 @@
 
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/input_file.h"
+#include "imdial/formats/install_layout.h"
 #include "imdial/formats/json_read.h"
 
 namespace imdial::converters {
@@ -143,6 +144,11 @@ Result<PromptSet> load_prompt_set(const std::filesystem::path& path) {
   auto text = read_input(path, "a prompt file (JSON)", false);
   if (!text) return text.error();
   return parse_prompt_set(*text, path.string());
+}
+
+std::filesystem::path prompt_set_file(std::string_view name_or_path) {
+  if (name_or_path == "reference") return data_dir() / "prompts" / "reference.json";
+  return std::filesystem::path(name_or_path);
 }
 
 std::string fill_placeholder(std::string_view tmpl, std::string_view name, std::string_view value) {

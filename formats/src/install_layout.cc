@@ -1,5 +1,7 @@
 #include "imdial/formats/install_layout.h"
 
+#include <dlfcn.h>
+
 #include <cstdlib>
 #include <system_error>
 
@@ -14,7 +16,7 @@ std::filesystem::path from_env(const char* name) {
 // The install root, or where it would be for a program in P/bin (named in messages when missing).
 std::filesystem::path root_or_expected() {
   if (auto root = install_root()) return *root;
-  const auto dir = program_dir();
+  const auto dir = code_dir();
   return dir ? dir->parent_path() : std::filesystem::path("..");
 }
 
@@ -27,11 +29,26 @@ std::optional<std::filesystem::path> program_dir() {
   return exe.parent_path();
 }
 
+std::optional<std::filesystem::path> code_dir() {
+  // The shared object this code was linked into (the Python module), when it is one: a Python
+  // program's /proc/self/exe is the interpreter, which says nothing about where imdial is.
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&code_dir), &info) && info.dli_fname) {
+    const std::string_view name(info.dli_fname);
+    if (name.ends_with(".so") || name.find(".so.") != std::string_view::npos) {
+      std::error_code ec;
+      const auto file = std::filesystem::canonical(name, ec);
+      if (!ec) return file.parent_path();
+    }
+  }
+  return program_dir();
+}
+
 std::optional<std::filesystem::path> install_root() {
-  const auto dir = program_dir();
+  const auto dir = code_dir();
   if (!dir) return std::nullopt;
   std::filesystem::path p = *dir;
-  for (int up = 0; up < 3 && p.has_relative_path(); ++up) {
+  for (int up = 0; up < 4 && p.has_relative_path(); ++up) {
     p = p.parent_path();
     std::error_code ec;
     if (std::filesystem::is_directory(p / IMDIAL_INSTALL_DATADIR / "imdial", ec)) return p;

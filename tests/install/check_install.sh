@@ -4,13 +4,15 @@
 # config, ingest (the image codecs module), validate (the word lists), export (the prompts),
 # train-baseline + run, and annotate (the page and the Label Studio Frontend bundle). The installed
 # files must not name the source or the build folder, so nothing can reach either tree.
-#   tests/install/check_install.sh BUILD_DIR SOURCE_DIR [BINDIR LIBDIR DATADIR ANNOTATOR]
+# The Python module, when built, is imported from the moved prefix's site-packages and reads,
+# validates, makes training rows (the installed prompts) and decodes an image (the codecs module).
+#   tests/install/check_install.sh BUILD_DIR SOURCE_DIR [BINDIR LIBDIR DATADIR ANNOTATOR PYDIR PYTHON]
 # (GNUInstallDirs' names; ANNOTATOR 0 for a build with -DIMDIAL_ANNOTATOR=OFF, whose annotate must
-# then say it was left out.)
+# then say it was left out; PYDIR the module's folder under the prefix, empty when not built.)
 set -euo pipefail
 build="$(cd "$1" && pwd)"
 src="$(cd "$2" && pwd)"
-bindir="${3:-bin}" libdir="${4:-lib}" datadir="${5:-share}" annotator="${6:-1}"
+bindir="${3:-bin}" libdir="${4:-lib}" datadir="${5:-share}" annotator="${6:-1}" pydir="${7:-}" python="${8:-python3}"
 tmp="$(mktemp -d "${TMPDIR:-/tmp}/imdial-install-test.XXXXXX")"
 server=""
 cleanup() {
@@ -35,7 +37,7 @@ if grep -qa __asan_init "$imdial"; then
   names=("$src/data" "$src/annotator/web" "$build/annotator-web" "$build/$libdir" "$build/$datadir")
 fi
 for tree in "${names[@]}"; do
-  if grep -rlaF "$tree" "$P/$bindir" "$P/$libdir/imdial" "$P/$datadir/imdial" > "$tmp/named"; then
+  if grep -rlaF "$tree" "$P/$bindir" "$P/$libdir/imdial" "$P/$datadir/imdial" ${pydir:+"$P/$pydir"} > "$tmp/named"; then
     fail "installed files name $tree: $(head -3 "$tmp/named" | tr '\n' ' ')"
   fi
 done
@@ -55,6 +57,18 @@ cmp -s config.xml "$P/$datadir/imdial/data/labelstudio/imdial.xml" || fail "labe
 "$imdial" train-baseline sample.imdial.jsonl -o model.json > /dev/null || fail "train-baseline"
 "$imdial" run sample.imdial.jsonl --modules baseline:model.json --user oracle -o traces.jsonl > /dev/null || fail "run"
 [ -s traces.jsonl ] || fail "run wrote no traces"
+if [ -n "$pydir" ]; then
+  PYTHONPATH="$P/$pydir" "$python" - > python.out 2>&1 <<'EOF' || fail "import imdial from the prefix: $(tail -5 python.out)"
+import os
+import imdial
+assert imdial.__file__.startswith(os.environ["PYTHONPATH"]), imdial.__file__
+records = imdial.read("sample.imdial.jsonl")
+assert imdial.validate("sample.imdial.jsonl") == []
+rows = imdial.training_examples(records, "vg", dataset="sample.imdial.jsonl", compat="reference")
+assert rows and rows[0]["target"].startswith("<bin_")
+assert imdial.read_image(rows[0]["image"]).shape == (480, 640, 3)
+EOF
+fi
 
 if [ "$annotator" = 0 ]; then
   if "$imdial" annotate sample.imdial.jsonl --images images > annotate.out 2>&1; then fail "annotate ran in a build without it"; fi

@@ -457,6 +457,15 @@ ValidationReport validate_dataset(const Dataset& dataset, const Lexicon& lexicon
 
 Result<ValidationReport> validate(const ValidateOptions& options) {
   if (auto s = options.check(); !s) return s.error();
+  ReadOptions read;
+  read.check_references = false;
+  read.check_unique_ids = false;
+  auto dataset = load_dataset(options.inputs, read);
+  if (!dataset) return dataset.error();
+  return validate_loaded(*dataset, options);
+}
+
+Result<ValidationReport> validate_loaded(const Dataset& dataset, const ValidateOptions& options) {
   auto selection = select_rules({options.only, options.skip, options.images});
   if (!selection) return selection.error();
   Lexicon lexicon;
@@ -465,12 +474,7 @@ Result<ValidationReport> validate(const ValidateOptions& options) {
     if (!lex) return lex.error();
     lexicon = std::move(*lex);
   }
-  ReadOptions read;
-  read.check_references = false;
-  read.check_unique_ids = false;
-  auto dataset = load_dataset(options.inputs, read);
-  if (!dataset) return dataset.error();
-  return validate_dataset(*dataset, lexicon, options, *selection);
+  return validate_dataset(dataset, lexicon, options, *selection);
 }
 
 std::string format_report_text(const ValidationReport& rep) {

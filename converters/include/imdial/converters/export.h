@@ -16,6 +16,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <map>
+#include <span>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -111,6 +113,27 @@ void build_examples(const Record& record, std::int64_t index, ExportModule modul
                     ExampleCounts& counts, std::vector<ExportExample>& out);
 
 void count_text_repairs(const Record& record, const ExampleSettings& settings, ExampleCounts& counts);
+
+// The settings export_dataset uses for `options` with its prompt set already read: one place for
+// the defaults (floor for VG under --compat reference, round otherwise).
+ExampleSettings example_settings(const ExportOptions& options, PromptSet prompts);
+
+// The idx column: each record's position among the records of its split, in reading order.
+class SplitIndex {
+ public:
+  std::int64_t next(Split split) { return next_[split]++; }
+
+ private:
+  std::map<Split, std::int64_t> next_;
+};
+
+// Every example export writes for one record (`index` from SplitIndex), each module of `modules`
+// in turn, appended to `out`; counts the text repairs once and the (record, module) pairs whose
+// split a module does not take. False when no module takes the record. export_dataset and the
+// Python module's training_examples both build their rows here.
+bool build_record_examples(const Record& record, std::int64_t index, std::span<const ExportModule> modules,
+                           const ExampleSettings& settings, ExampleCounts& counts, std::size_t& skipped_by_split,
+                           std::vector<ExportExample>& out);
 
 // One ofa-tsv row with its line end ("\r\n" and csv quoting under compat, "\n" otherwise).
 void append_tsv_row(std::string& out, const ExportExample& example, std::string_view image_base64,

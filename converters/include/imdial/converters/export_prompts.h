@@ -54,6 +54,9 @@ struct PromptSet {
 // errors naming the file and the field.
 Result<PromptSet> parse_prompt_set(std::string_view json, std::string_view file_name);
 Result<PromptSet> load_prompt_set(const std::filesystem::path& path);
+// The file of a prompt set as `--prompts` names it: "reference" is the installed
+// data/prompts/reference.json (formats/install_layout.h), anything else a path.
+std::filesystem::path prompt_set_file(std::string_view name_or_path);
 
 // `texts` = [utterance, q1, a1, q2, a2, ...] -> instruction piece, then a question piece and an
 // answer piece per round (a trailing question without answer gets its question piece only).

@@ -14,8 +14,13 @@ namespace imdial {
 // The folder of the running program (/proc/self/exe), when the system says.
 std::optional<std::filesystem::path> program_dir();
 
-// The install root the program runs from: the nearest of the program folder's parents (up to
-// three levels: bin/, or tools/ and tests/<folder>/ in the build tree) that holds DATADIR/imdial.
+// The folder of the code that is running imdial: the Python module's folder when imdial was
+// loaded as one (the shared object holding this code), else program_dir().
+std::optional<std::filesystem::path> code_dir();
+
+// The install root imdial runs from: the nearest of code_dir()'s parents (up to four levels:
+// bin/, tools/ and tests/<folder>/ in the build tree, lib/pythonX.Y/site-packages/imdial/ for the
+// Python module) that holds DATADIR/imdial.
 std::optional<std::filesystem::path> install_root();
 
 // DATADIR/imdial under the install root; when there is none, where it would be beside the program

@@ -50,6 +50,9 @@ struct ValidationReport {
 // Loads the lexicon and the inputs (ReadOptions without reference and id checks, so those are
 // findings), then validates. Error = an input or the lexicon cannot be read (exit 2).
 Result<ValidationReport> validate(const ValidateOptions& options);
+// The same on a dataset already in memory (`options.inputs` is not read): the rule selection and
+// the lexicon come from `options`. Error = a bad rule selection or an unreadable lexicon.
+Result<ValidationReport> validate_loaded(const Dataset& dataset, const ValidateOptions& options);
 
 // The core, on a dataset in memory. `dataset.read_errors` become `schema` findings.
 ValidationReport validate_dataset(const Dataset& dataset, const Lexicon& lexicon, const ValidateOptions& options,
