@@ -1,6 +1,8 @@
 """imdial.validate, split, training_examples and evaluate give what their commands give."""
 
 import base64
+import csv
+import io
 import json
 import pathlib
 
@@ -69,12 +71,14 @@ def test_training_examples_are_the_rows_of_imdial_export(sample, tmp_path, compa
     for f in manifest["files"]:
         rows = [r for r in by_module[f["module"]] if r["split"] == f["split"].replace("_", "-")]
         text = (out / f["name"]).read_bytes().decode()
-        lines = text.split("\r\n" if compat == "reference" else "\n")[:-1]
+        if compat == "reference":  # the reference's rows: csv quoting, "\r\n"
+            csv.field_size_limit(1 << 30)  # the image column
+            lines = list(csv.reader(io.StringIO(text, newline=""), delimiter="\t"))
+        else:
+            lines = [line.split("\t") for line in text.split("\n")[:-1]]
         assert len(lines) == len(rows) == f["rows"], f["name"]
-        for line, row in zip(lines, rows):
-            fields = line.split("\t")
-            if compat == "none":  # (reference rows quote their fields as csv does; compared below)
-                assert tuple(fields[:4]) == row["columns"], f["name"]
+        for fields, row in zip(lines, rows):
+            assert tuple(fields[:4]) == row["columns"], f["name"]
             image = base64.b64encode(pathlib.Path(row["image"]).read_bytes()).decode()
             assert fields[-1] == image, f["name"]
             compared += 1
