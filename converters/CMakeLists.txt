@@ -1,7 +1,9 @@
 # imdial_converters: dataset formats other than IM-Dial itself, and conversions between them.
 # Depends on imdial_formats only.
 imdial_library(converters
+  src/coco.cc
   src/dataset_formats.cc
+  src/yolo.cc
   src/prograsp_json.cc
   src/labelstudio_assemble.cc
   src/labelstudio_boxes.cc

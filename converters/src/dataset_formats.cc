@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include "imdial/converters/coco.h"
 #include "imdial/converters/labelstudio.h"
 #include "imdial/converters/prograsp_json.h"
 #include "imdial/formats/atomic_file.h"
@@ -11,8 +12,14 @@
 namespace imdial::converters {
 namespace {
 
-LoadedDataset read_imdial_entry(std::istream& in, std::string_view file_name, const FormatContext&) {
+LoadedDataset read_imdial_entry(std::istream& in, std::string_view file_name, const FormatContext&, ConvertStats&) {
   return read_imdial(in, file_name);
+}
+
+// A reader that has no warnings to give.
+template <LoadedDataset (*Read)(std::istream&, std::string_view, const FormatContext&)>
+LoadedDataset quiet(std::istream& in, std::string_view file_name, const FormatContext& context, ConvertStats&) {
+  return Read(in, file_name, context);
 }
 
 Status write_imdial_entry(std::ostream& out, const std::vector<Record>& records, const FormatContext&,
@@ -26,9 +33,13 @@ constexpr DatasetFormat kFormats[] = {
     {"imdial", "IM-Dial v1 JSON Lines (formats/IMDIAL.md)", ".imdial.jsonl", &read_imdial_entry,
      &write_imdial_entry},
     {"prograsp", "the reference prograsp_{split}.json list (converters/PROGRASP.md)", ".json",
-     &read_prograsp_json, &write_prograsp_json},
+     &quiet<read_prograsp_json>, &write_prograsp_json},
     {"labelstudio", "a Label Studio JSON / JSON_MIN export, read-only (converters/LABELSTUDIO.md)", ".json",
-     &read_labelstudio_format, nullptr},
+     &quiet<read_labelstudio_format>, nullptr},
+    {"coco", "COCO detection JSON, dialogues under images[].imdial; --from coco --dataset D adds its boxes to D (converters/COCO.md)",
+     ".json", &read_coco, &write_coco},
+    {"yolo", "a YOLO folder (Ultralytics layout: data.yaml, images/, labels/), write-only (converters/COCO.md)", "",
+     nullptr, nullptr, &write_yolo},
 };
 
 }  // namespace
@@ -44,7 +55,7 @@ const DatasetFormat* find_dataset_format(std::string_view name) {
 std::string dataset_format_names(bool writable) {
   std::string out;
   for (const DatasetFormat& f : kFormats) {
-    if (writable && !f.write) continue;
+    if (writable && !f.writable()) continue;
     if (!out.empty()) out += ", ";
     out += f.name;
   }
@@ -52,16 +63,19 @@ std::string dataset_format_names(bool writable) {
 }
 
 Status ConvertOptions::check() const {
-  if (!find_dataset_format(from))
-    return make_error("unknown format '" + from + "' (known: " + dataset_format_names() + ")", "--from");
+  const DatasetFormat* f = find_dataset_format(from);
+  if (!f) return make_error("unknown format '" + from + "' (known: " + dataset_format_names() + ")", "--from");
+  if (!f->readable()) return make_error("format '" + from + "' is write-only", "--from");
   const DatasetFormat* t = find_dataset_format(to);
   if (!t) return make_error("unknown format '" + to + "' (known: " + dataset_format_names(true) + ")", "--to");
-  if (!t->write) {
+  if (!t->writable()) {
     if (to == "labelstudio")
       return make_error("'labelstudio' is read-only here: Label Studio tasks are written by `imdial labelstudio tasks D -o "
                         "tasks.json --image-url PREFIX` (writable: " + dataset_format_names(true) + ")", "--to");
     return make_error("format '" + to + "' cannot be written (writable: " + dataset_format_names(true) + ")", "--to");
   }
+  if (!context.dataset.empty() && from != "coco")
+    return make_error("only --from coco adds to a dataset's records", "--dataset");
   if (input.empty()) return make_error("no input file", "INPUT");
   if (output.empty()) return make_error("no output file", "-o");
   return {};
@@ -82,10 +96,15 @@ ConvertReport convert(const ConvertOptions& options) {
   }
   FormatContext ctx = options.context;
   ctx.output_path = options.output;
-  LoadedDataset data = from.read(in, options.input.string(), ctx);
+  ctx.input_path = options.input;
+  LoadedDataset data = from.read(in, options.input.string(), ctx, report.stats);
   report.errors = std::move(data.errors);
   if (!report.errors.empty()) return report;
   report.records = data.records.size();
+  if (to.write_folder) {
+    if (auto s = to.write_folder(options.output, data.records, ctx, report.stats); !s) report.errors.push_back(s.error());
+    return report;
+  }
   AtomicFile out;
   if (auto s = out.open(options.output); !s) {
     report.errors.push_back(s.error());

@@ -1,5 +1,5 @@
 # One test target per converter family.
-imdial_test(test_prograsp prograsp_test.cc dataset_formats_test.cc)
+imdial_test(test_prograsp prograsp_test.cc dataset_formats_test.cc coco_test.cc)
 target_link_libraries(test_prograsp PRIVATE imdial_converters)
 # imdial export: goldens, round trips, streaming; export_cli_test runs the real binary.
 imdial_test(test_export export_test.cc export_cli_test.cc)

@@ -43,7 +43,7 @@ TEST_P(DatasetFormatRoundTrip, WriteReadWriteIsStableAndKeepsSharedFields) {
   ConvertStats stats;
   ASSERT_TRUE(f->write(first, records, ctx, stats).ok());
   std::istringstream in(first.str());
-  LoadedDataset back = f->read(in, "mem", ctx);
+  LoadedDataset back = f->read(in, "mem", ctx, stats);
   ASSERT_TRUE(back.ok()) << back.errors[0].str();
   ASSERT_EQ(back.records.size(), records.size());
   for (std::size_t i = 0; i < records.size(); ++i) {
@@ -78,14 +78,14 @@ INSTANTIATE_TEST_SUITE_P(AllFormats, DatasetFormatRoundTrip, ::testing::ValuesIn
 
 TEST(DatasetFormats, TableLookupAndConvertErrors) {
   EXPECT_NE(find_dataset_format("imdial"), nullptr);
-  EXPECT_EQ(find_dataset_format("coco"), nullptr);
+  EXPECT_EQ(find_dataset_format("datumaro"), nullptr);
   ConvertOptions o;
   o.input = "in";
   o.output = "out";
-  o.from = "coco";
+  o.from = "datumaro";
   Status s = o.check();
   ASSERT_FALSE(s.ok());
-  EXPECT_EQ(s.error().str(), "--from: unknown format 'coco' (known: " + dataset_format_names() + ")");
+  EXPECT_EQ(s.error().str(), "--from: unknown format 'datumaro' (known: " + dataset_format_names() + ")");
 }
 
 TEST(DatasetFormats, ConvertWritesNothingOnBadInput) {

@@ -681,7 +681,8 @@ TEST(LabelStudioIngest, DatasetFormatRowReadsWithDefaults) {
   std::ifstream in(kData / "imdial-export.json", std::ios::binary);
   FormatContext ctx;
   ctx.images_dir = kImages;
-  LoadedDataset d = f->read(in, "imdial-export.json", ctx);
+  ConvertStats stats;
+  LoadedDataset d = f->read(in, "imdial-export.json", ctx, stats);
   EXPECT_EQ(d.records.size(), 6u);
   // The table's reader has no report: each skip comes back as a located line.
   ASSERT_EQ(d.errors.size(), 4u);

@@ -27,6 +27,10 @@ struct FormatContext {
   Size image_size{640, 480};
   // Where the IM-Dial output will live, so image paths can be made relative to it.
   std::filesystem::path output_path;
+  // The input file (set by convert): relative paths in it are relative to its folder.
+  std::filesystem::path input_path;
+  // --dataset: the IM-Dial file whose records a format adds to (coco: boxes as regions).
+  std::filesystem::path dataset;
 };
 
 struct ConvertStats {
@@ -37,10 +41,17 @@ struct DatasetFormat {
   std::string_view name;
   std::string_view description;
   std::string_view extension;
-  LoadedDataset (*read)(std::istream& in, std::string_view file_name, const FormatContext& context);
-  // nullptr for read-only formats.
+  LoadedDataset (*read)(std::istream& in, std::string_view file_name, const FormatContext& context,
+                        ConvertStats& stats);
+  // nullptr for read-only formats and for those written as a folder.
   Status (*write)(std::ostream& out, const std::vector<Record>& records, const FormatContext& context,
                   ConvertStats& stats);
+  // A format written as a folder (yolo): `dir` must not exist or be empty; nullptr otherwise.
+  // nullptr `read` with a writer: a write-only format.
+  Status (*write_folder)(const std::filesystem::path& dir, const std::vector<Record>& records,
+                         const FormatContext& context, ConvertStats& stats) = nullptr;
+  bool writable() const { return write || write_folder; }
+  bool readable() const { return read != nullptr; }
 };
 
 std::span<const DatasetFormat> dataset_formats();

@@ -1,0 +1,163 @@
+// IM-Dial -> a YOLO folder in the Ultralytics layout (converters/COCO.md): the labels detector
+// trainers and FiftyOne's YOLOv5 importer read. Written into a staging folder beside `dir` and
+// renamed into place, so a failed conversion leaves nothing behind.
+#include <unistd.h>
+
+#include <cstdio>
+#include <map>
+#include <random>
+#include <set>
+#include <tuple>
+
+#include "imdial/converters/coco.h"
+#include "imdial/formats/atomic_file.h"
+#include "imdial/formats/imdial_io.h"
+#include "imdial/formats/media_paths.h"
+
+namespace imdial::converters {
+namespace {
+
+constexpr std::string_view kNoCategory = "unlabelled";  // the class of regions without a category
+
+std::string yolo_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6f", v);
+  return buf;
+}
+
+// A YAML double-quoted scalar (category names may hold ':' or '#').
+std::string yaml_quoted(std::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+struct StagedFolder {
+  std::filesystem::path dir, staging;
+  ~StagedFolder() {
+    std::error_code ec;
+    if (!staging.empty()) std::filesystem::remove_all(staging, ec);
+  }
+};
+
+}  // namespace
+
+Status write_yolo(const std::filesystem::path& dir, const std::vector<Record>& records, const FormatContext& ctx,
+                  ConvertStats& stats) {
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec)) {
+    if (!std::filesystem::is_directory(dir, ec)) return file_error(dir.string(), "exists and is not a folder: yolo writes a folder");
+    if (!std::filesystem::is_empty(dir, ec))
+      return file_error(dir.string(), "exists and is not empty: yolo writes a new folder (remove it or choose another -o)");
+  }
+  const std::filesystem::path parent = std::filesystem::absolute(dir).parent_path();
+  if (!std::filesystem::is_directory(parent, ec)) return file_error(dir.string(), "cannot write: folder " + parent.string() + " does not exist");
+
+  // Classes: the categories by name; regions without one get the class "unlabelled".
+  std::set<std::string> names;
+  bool uncategorised = false;
+  for (const Record& r : records)
+    for (const Region& g : r.regions) {
+      if (g.category.empty()) uncategorised = true;
+      else names.insert(g.category);
+    }
+  std::vector<std::string> classes(names.begin(), names.end());
+  if (uncategorised) classes.emplace_back(kNoCategory);
+  std::map<std::string, std::size_t> class_of;
+  for (std::size_t i = 0; i < classes.size(); ++i) class_of[classes[i]] = i;
+
+  // Images per split, with every distinct region of their dialogues.
+  struct Image {
+    std::filesystem::path file;  // as it resolves
+    int width = 0, height = 0;
+    std::string name;  // under images/SPLIT (unique there)
+    std::set<std::tuple<double, double, double, double, std::size_t>> boxes;
+    std::vector<std::tuple<double, double, double, double, std::size_t>> order;  // first-seen order
+  };
+  std::map<Split, std::vector<Image>> splits;
+  std::map<std::pair<Split, std::string>, std::size_t> index;  // (split, resolved file) -> image
+  std::map<std::pair<Split, std::string>, int> names_used;
+  std::size_t clipped = 0;
+  const auto input = std::filesystem::absolute(ctx.input_path.empty() ? std::filesystem::path("x") : ctx.input_path);
+  for (const Record& r : records) {
+    const std::filesystem::path file = resolve_relative(input, r.image.file).lexically_normal();
+    auto key = std::make_pair(r.split, file.string());
+    auto [it, added] = index.emplace(key, splits[r.split].size());
+    if (added) {
+      Image im{file, r.image.width, r.image.height, file.filename().string(), {}, {}};
+      // Two files with one name in a split: the later ones get "-2", "-3", ... before the extension.
+      if (int n = ++names_used[{r.split, im.name}]; n > 1)
+        im.name = file.stem().string() + "-" + std::to_string(n) + file.extension().string();
+      splits[r.split].push_back(std::move(im));
+    }
+    Image& im = splits[r.split][it->second];
+    for (const Region& g : r.regions) {
+      Box b = g.box;
+      if (!inside_image(b, r.image.size())) {
+        b = clip(b, r.image.size());
+        ++clipped;
+      }
+      auto t = std::make_tuple(b.x1, b.y1, b.x2, b.y2, class_of[g.category.empty() ? std::string(kNoCategory) : g.category]);
+      if (im.boxes.insert(t).second) im.order.push_back(t);
+    }
+  }
+  if (clipped) stats.warnings.push_back(std::to_string(clipped) + " region boxes reach outside their image: clipped to it in the labels");
+  stats.warnings.push_back("yolo keeps the boxes and their classes only: dialogues, candidates and targets are not in it");
+
+  StagedFolder staged;
+  staged.dir = dir;
+  std::random_device rd;
+  staged.staging = parent / ("." + dir.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
+  auto make = [&](const std::filesystem::path& p) -> Status {
+    std::filesystem::create_directories(p, ec);
+    if (ec) return file_error(p.string(), "cannot create folder: " + ec.message());
+    return {};
+  };
+  auto write_text = [&](const std::filesystem::path& p, const std::string& text) -> Status {
+    AtomicFile f;
+    if (auto s = f.open(p); !s) return s;
+    f.stream() << text;
+    return f.commit();
+  };
+  if (auto s = make(staged.staging); !s) return s;
+  std::string yaml = "# IM-Dial as YOLO (imdial convert --to yolo; converters/COCO.md)\npath: .\n";
+  for (auto& [split, images] : splits) {
+    const std::string name(to_string(split));
+    const std::string key = split == Split::kTrain ? "train" : split == Split::kVal ? "val"
+                          : split == Split::kTestSeen ? "test" : name;
+    yaml += key + ": images/" + name + "\n";
+    if (auto s = make(staged.staging / "images" / name); !s) return s;
+    if (auto s = make(staged.staging / "labels" / name); !s) return s;
+    for (const Image& im : images) {
+      const std::filesystem::path link = staged.staging / "images" / name / im.name;
+      // Relative to where the link will be once the folder is in place.
+      std::filesystem::create_symlink(path_from(std::filesystem::absolute(dir) / "images" / name, std::filesystem::absolute(im.file)), link, ec);
+      if (ec) return file_error(link.string(), "cannot create link: " + ec.message());
+      std::string labels;
+      for (const auto& [x1, y1, x2, y2, cls] : im.order) {
+        labels += std::to_string(cls) + " " + yolo_number((x1 + x2) / 2 / im.width) + " " + yolo_number((y1 + y2) / 2 / im.height) +
+                  " " + yolo_number((x2 - x1) / im.width) + " " + yolo_number((y2 - y1) / im.height) + "\n";
+      }
+      const std::string stem = std::filesystem::path(im.name).stem().string();
+      if (auto s = write_text(staged.staging / "labels" / name / (stem + ".txt"), labels); !s) return s;
+    }
+  }
+  yaml += "names:\n";
+  std::string classes_txt;
+  for (std::size_t i = 0; i < classes.size(); ++i) {
+    yaml += "  " + std::to_string(i) + ": " + yaml_quoted(classes[i]) + "\n";
+    classes_txt += classes[i] + "\n";
+  }
+  if (auto s = write_text(staged.staging / "data.yaml", yaml); !s) return s;
+  if (auto s = write_text(staged.staging / "classes.txt", classes_txt); !s) return s;
+  if (std::filesystem::exists(dir, ec)) std::filesystem::remove(dir, ec);  // empty (checked above)
+  std::filesystem::rename(staged.staging, dir, ec);
+  if (ec) return file_error(dir.string(), "cannot move the finished folder into place: " + ec.message());
+  staged.staging.clear();
+  return {};
+}
+
+}  // namespace imdial::converters
