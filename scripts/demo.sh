@@ -36,7 +36,7 @@ stage "5. train the baseline modules on train, report val -> $out/baseline.json"
 stage "6. run PROGrasp and SilentGrasp with the oracle user (T=3, lambda=0.9, seed 7) -> $out/traces-*.jsonl"
 # Beside the split files: their image and cloud paths are relative to that folder.
 eval_set="$out/splits/val+test-unseen.imdial.jsonl"
-cat "$out/splits/val.imdial.jsonl" "$out/splits/test-unseen.imdial.jsonl" > "$eval_set"
+"$imdial" merge "$out/splits/val.imdial.jsonl" "$out/splits/test-unseen.imdial.jsonl" -o "$eval_set"
 for method in prograsp silent; do
   "$imdial" run "$eval_set" --modules "baseline:$out/baseline.json" --user oracle \
     --method "$method" -o "$out/traces-$method.jsonl"

@@ -11,12 +11,14 @@ add_executable(imdial
   commands.cc
   runtime_options.cc
   scoring_options.cc
+  selection_options.cc
   cmd_convert.cc
   cmd_ingest.cc
   cmd_labelstudio.cc
   cmd_quantize.cc
   cmd_validate.cc
   cmd_relocate.cc
+  cmd_merge.cc
   cmd_split.cc
   cmd_stats.cc
   cmd_export.cc

@@ -5,6 +5,9 @@
 #include "cli.h"
 #include "commands.h"
 #include "scoring_options.h"
+#include "selection_options.h"
+#include "imdial/formats/imdial_io.h"
+#include "imdial/formats/install_layout.h"
 #include "imdial/eval/evaluate.h"
 #include "imdial/formats/atomic_file.h"
 
@@ -47,6 +50,8 @@ int run_eval(int argc, char** argv) {
   app.add_option("--viz", o.viz_dir, "write one PNG per dialogue and index.html (failures first) into DIR");
   add_option_with_default(app, "--viz-tau", o.viz_tau, "threshold that makes a dialogue a failure in --viz (default {})");
   add_media_root_options(app, o.roots, false);
+  SelectionArgs selection;
+  add_selection_options(app, selection, "score");
   ReportOutput output(app, "the report");
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   for (const auto& f : files) o.predictions.emplace_back(f);
@@ -58,6 +63,18 @@ int run_eval(int argc, char** argv) {
   if (*fmt == eval::ReportFormat::kLatex && std::find(o.by.begin(), o.by.end(), "split") == o.by.end())
     o.by.push_back("split");
 
+  auto selected = selection_from(selection);
+  if (!selected) return report_error(selected.error());
+  if (selected->active()) {  // the ids to score, from the dataset (the evaluator reads it again, cut down)
+    LoadedDataset d = read_imdial_file(o.dataset);
+    if (!d.ok()) return report_errors(d.errors);
+    auto kept = validators::select_records(*selected, d.records, o.dataset, data_dir());
+    if (!kept) return report_error(kept.error());
+    if (kept->empty()) return report_error(file_error(o.dataset.string(), "the selection (--where / --ids) keeps none of its " +
+                                                                              std::to_string(d.records.size()) + " records"));
+    o.selected.emplace();
+    for (std::size_t i : *kept) o.selected->insert(d.records[i].id);
+  }
   if (auto s = output.open(); !s) return report_error(s.error());
   eval::EvalResult result = eval::run_eval(o);
   if (!result.report) return report_errors(result.errors);

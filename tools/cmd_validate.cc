@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "imdial/formats/json.h"
 #include "imdial/validators/validate.h"
+#include "selection_options.h"
 
 namespace imdial::tools {
 namespace {
@@ -68,6 +69,8 @@ int run_validate(int argc, char** argv) {
   add_option_with_default(app, "--min-box", opt.min_box_side, "box-too-small: minimum width and height in pixels (default {})");
   add_option_with_default(app, "--phash-distance", opt.phash_max_distance,
                           "split-near-duplicate: largest pHash Hamming distance of 64 bits (default {})");
+  SelectionArgs selection;
+  add_selection_options(app, selection, "report");
   app.add_flag("--list-rules", list, "print the rule catalogue and exit");
   ReportOutput output(app, "the report");
   app.add_format_option();
@@ -79,6 +82,9 @@ int run_validate(int argc, char** argv) {
   opt.only = split_ids(only);
   opt.skip = split_ids(skip);
   opt.data_dir = data_dir();
+  auto selected = selection_from(selection);
+  if (!selected) return report_error(selected.error());
+  opt.selection = std::move(*selected);
   if (!opt.roots.images.empty()) opt.images = true;  // a root is given to open the images
   if (auto s = output.open(); !s) return report_error(s.error());
   auto report = validators::validate(opt);

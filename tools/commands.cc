@@ -11,13 +11,16 @@ namespace imdial::tools {
 namespace {
 
 constexpr Command kCommands[] = {
-    {"convert", "convert a dataset between formats (imdial, prograsp)", &run_convert},
+    {"convert", "convert a dataset between formats (imdial, prograsp, coco, yolo; labelstudio in)", &run_convert},
     {"ingest", "ingest a Label Studio export into IM-Dial (imdial ingest labelstudio EXPORT.json ...)", &run_ingest},
     {"labelstudio", "Label Studio: the IM-Dial labeling config, rectangles of any export, tasks back out", &run_labelstudio},
     {"quantize", "box -> <bin_k> tokens, or add the quantised view to a dataset", &run_quantize},
     {"dequantize", "<bin_k> tokens -> box, or boxes from a dataset's quantised view", &run_dequantize},
     {"validate", "check a dataset against the rule catalogue (validators/RULES.md)", &run_validate},
     {"split", "split a dataset by image into train/val/test files and a manifest", &run_split},
+    {"merge", "merge IM-Dial files into one: duplicate ids resolved, box conflicts reported, validated", &run_merge},
+    {"filter", "the records of a dataset that --where EXPR / --ids FILE select", &run_filter},
+    {"diff", "what changed between two versions of a dataset, record by record and field by field", &run_diff},
     {"relocate", "rewrite a dataset's image and cloud paths for a new location", &run_relocate},
     {"stats", "dataset statistics and charts (categories, candidates, rounds, lengths, boxes)", &run_stats},
     {"export", "training files for VG, Q-gen, A-int and the eval file (OFA TSV or JSON Lines)", &run_export},

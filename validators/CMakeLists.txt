@@ -5,8 +5,11 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs img_hash)
 imdial_library(validators
   src/dataset.cc
+  src/dataset_ops.cc
+  src/diff.cc
   src/lexicon.cc
   src/rules.cc
+  src/select.cc
   src/split.cc
   src/stats.cc
   src/validate.cc

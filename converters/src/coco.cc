@@ -23,11 +23,8 @@ namespace {
 // so that reading it back gives the empty category again.
 constexpr std::string_view kNoCategory = "unlabelled";
 
-// A path stored relative to `from_file`'s folder, rewritten to reach the same file from
-// `to_file`'s folder (absolute paths, and either file unknown, leave it as it is).
 std::string rebased(const std::filesystem::path& from_file, const std::filesystem::path& to_file, const std::string& path) {
-  if (path.empty() || std::filesystem::path(path).is_absolute() || from_file.empty() || to_file.empty()) return path;
-  return path_from(std::filesystem::absolute(to_file).parent_path(), resolve_relative(std::filesystem::absolute(from_file), path));
+  return rebase_path(from_file, to_file, path);
 }
 
 std::string image_identity(const Record& r, const std::filesystem::path& input) {

@@ -80,7 +80,9 @@ EvalResult evaluate(const std::vector<Record>& records, const std::vector<Predic
     }
     targets.push_back(internal::target_of(r));
   }
-  Evaluator ev(std::move(targets), o);
+  std::set<std::string> outside;
+  Evaluator ev(internal::select_targets(std::move(targets), o, outside), o);
+  ev.set_outside(std::move(outside));
   for (std::size_t f = 0; f < o.grasps.size(); ++f) ev.add_grasps_file(f, o.grasps[f]);
   for (Error& e : malformed) ev.add_malformed(std::move(e));
   std::size_t hint = 0;

@@ -286,6 +286,10 @@ EvalResult Evaluator::finish(std::vector<std::string> files) {
         if (evaluated_[a][s] && evaluated_[b][s]) compare_on(sp);
       }
   }
+  if (o.selected) {
+    report.notes.push_back("--where/--ids: " + std::to_string(records.size()) + " records selected; " +
+                           std::to_string(ignored_) + " predictions of records outside the selection ignored");
+  }
   result.report = std::move(report);
   return result;
 }

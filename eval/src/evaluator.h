@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -36,6 +37,17 @@ enum class GraspOutcome : std::int8_t { kNoLine, kNotGraspable, kGraspable };
 
 // The target of a record whose target index is in range.
 Target target_of(const Record& record);
+
+// The targets options.selected keeps (all without a selection); the ids of the others go to `outside`.
+inline std::vector<Target> select_targets(std::vector<Target> targets, const EvalOptions& o, std::set<std::string>& outside) {
+  if (!o.selected) return targets;
+  std::vector<Target> kept;
+  for (Target& t : targets) {
+    if (o.selected->count(t.id)) kept.push_back(std::move(t));
+    else outside.insert(std::move(t.id));
+  }
+  return kept;
+}
 
 // A parsed prediction scored against its record; built on any thread, placed in input order.
 struct Prepared {
@@ -94,6 +106,10 @@ class Evaluator {
       e.line = p.line;
       errors_.push_back(std::move(e));
     };
+    if (!p.record && outside_.count(p.id)) {
+      ++ignored_;
+      return;
+    }
     if (!p.record) return at("id", "'" + p.id + "' is not a record of the dataset");
     if (p.rounds > PredictionScore::kMaxRounds)
       return at("rounds", "at most " + std::to_string(PredictionScore::kMaxRounds) + " rounds are supported (id '" + p.id + "')");
@@ -130,6 +146,9 @@ class Evaluator {
   }
 
   void add_malformed(Error e) { malformed_.push_back(std::move(e)); }
+  // The ids of the dataset's records that --where / --ids left out: their predictions (and grasp
+  // lines) are counted and ignored, not errors.
+  void set_outside(std::set<std::string> ids) { outside_ = std::move(ids); }
 
   // Reads `imdial replay -o` output for the predictions file options.predictions[file]: one
   // outcome per record, joined by id (grasps.cc). Its errors are input errors.
@@ -168,6 +187,8 @@ class Evaluator {
   std::map<std::tuple<std::string, std::size_t, std::string>, Duplicates> repeats_;  // (method, first file, file)
   std::vector<std::size_t> duplicates_;
   std::vector<std::vector<GraspOutcome>> grasps_;  // [predictions file option][record]
+  std::set<std::string> outside_;
+  std::size_t ignored_ = 0;  // predictions of records outside the selection
 };
 
 // The prediction files' names, for the report.

@@ -64,6 +64,7 @@ void Evaluator::add_grasps_file(std::size_t file, const std::filesystem::path& p
       continue;
     }
     const auto record = by_id_.find(id_of_, id);
+    if (!record && outside_.count(id)) continue;  // a record the selection left out
     if (!record) {
       fail(n, "id", "'" + id + "' is not a record of the dataset");
       continue;

@@ -98,7 +98,9 @@ EvalResult run_eval(const EvalOptions& o) {
     return result;
   }
   std::vector<Error> dataset_errors;
-  Evaluator ev(read_targets(o.dataset, dataset_errors), o);
+  std::set<std::string> outside;
+  Evaluator ev(internal::select_targets(read_targets(o.dataset, dataset_errors), o, outside), o);
+  ev.set_outside(std::move(outside));
   if (!dataset_errors.empty()) {
     result.errors = std::move(dataset_errors);
     return result;

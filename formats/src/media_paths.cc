@@ -56,6 +56,16 @@ std::string path_from(const std::filesystem::path& folder, const std::filesystem
   return rel.empty() ? t.string() : rel.generic_string();
 }
 
+std::string rebase_path(const std::filesystem::path& from_file, const std::filesystem::path& to_file, const std::string& path) {
+  if (path.empty() || std::filesystem::path(path).is_absolute() || from_file.empty() || to_file.empty()) return path;
+  return path_from(std::filesystem::absolute(to_file).parent_path(), resolve_relative(std::filesystem::absolute(from_file), path));
+}
+
+void rebase_record_paths(Record& r, const std::filesystem::path& from_file, const std::filesystem::path& to_file) {
+  r.image.file = rebase_path(from_file, to_file, r.image.file);
+  if (r.cloud) r.cloud->file = rebase_path(from_file, to_file, r.cloud->file);
+}
+
 std::vector<Error> relocate_dataset(const RelocateOptions& o, std::size_t* count) {
   const std::filesystem::path to = o.output.parent_path();
   return map_imdial_file(o.input, o.output, [&](Record& r) -> Status {

@@ -132,6 +132,20 @@ Result<StatsReport> run_stats(const StatsOptions& o) {
   std::vector<std::filesystem::path> files;
   files.reserve(d->records.size());
   for (std::size_t i = 0; i < d->records.size(); ++i) files.push_back(d->file_of(i));
+  if (o.selection.active()) {
+    auto kept = select_records(o.selection, d->records, o.inputs.front(), o.data_dir);
+    if (!kept) return kept.error();
+    if (kept->empty()) return file_error(o.inputs.front().string(), "the selection (--where / --ids) keeps none of its " +
+                                                                        std::to_string(d->records.size()) + " records");
+    std::vector<Record> records;
+    std::vector<std::filesystem::path> kept_files;
+    for (std::size_t i : *kept) {
+      records.push_back(std::move(d->records[i]));
+      kept_files.push_back(files[i]);
+    }
+    d->records = std::move(records);
+    files = std::move(kept_files);
+  }
   StatsReport rep;
   rep.stats = compute_stats(d->records, files);
   if (!o.plots_dir.empty()) {

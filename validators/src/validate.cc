@@ -474,7 +474,24 @@ Result<ValidationReport> validate_loaded(const Dataset& dataset, const ValidateO
     if (!lex) return lex.error();
     lexicon = std::move(*lex);
   }
-  return validate_dataset(dataset, lexicon, options, *selection);
+  ValidationReport report = validate_dataset(dataset, lexicon, options, *selection);
+  if (!options.selection.active()) return report;
+  // The findings of the selected records, located as the findings are (file, line).
+  const std::filesystem::path first = dataset.files.empty() ? std::filesystem::path() : dataset.files.front();
+  auto kept = select_records(options.selection, dataset.records, first, options.data_dir);
+  if (!kept) return kept.error();
+  std::set<std::pair<std::string, std::int64_t>> places;
+  for (std::size_t i : *kept) places.emplace(dataset.file_of(i).string(), dataset.where[i].line);
+  std::vector<Finding> findings;
+  report.errors = report.warnings = 0;
+  for (Finding& f : report.findings) {
+    if (!f.record.empty() && !places.count({f.file, f.line})) continue;
+    (f.severity() == Severity::kError ? report.errors : report.warnings) += 1;
+    findings.push_back(std::move(f));
+  }
+  report.findings = std::move(findings);
+  report.records = kept->size();
+  return report;
 }
 
 std::string format_report_text(const ValidationReport& rep) {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -48,6 +49,9 @@ struct EvalOptions {
   // grasp outcome of each dialogue, joined by id (grasp success, eval/README.md "Table 4").
   std::vector<std::filesystem::path> grasps;
   bool lenient = false;          // malformed lines count as missing instead of failing the run
+  // --where / --ids (the command computes the ids): only these records of the dataset are scored;
+  // predictions of its other records are counted (a note) and ignored; ids in no record stay errors.
+  std::optional<std::set<std::string>> selected;
   std::filesystem::path viz_dir; // --viz DIR; empty = none
   MediaRoots roots;              // --image-root: where --viz finds the images
   double viz_tau = 0.5;          // the threshold that decides "failure" in the viz index

@@ -35,6 +35,13 @@ Status check_cloud_file(const std::filesystem::path& dataset_file, const Record&
 // target when there is no relative path (another root).
 std::string path_from(const std::filesystem::path& folder, const std::filesystem::path& target);
 
+// A path stored relative to `from_file`'s folder, rewritten to reach the same file from
+// `to_file`'s folder (path_from); absolute paths, and an empty `from_file` or `to_file`, leave it
+// as it is. rebase_record_paths does it for a record's image and cloud: what merge, filter and the
+// format converters do to the records they write elsewhere.
+std::string rebase_path(const std::filesystem::path& from_file, const std::filesystem::path& to_file, const std::string& path);
+void rebase_record_paths(Record& record, const std::filesystem::path& from_file, const std::filesystem::path& to_file);
+
 struct RelocateOptions {
   std::filesystem::path input;   // the dataset where it is now
   std::filesystem::path output;  // the dataset written for its new place (atomically)

@@ -11,6 +11,7 @@
 
 #include "imdial/formats/error.h"
 #include "imdial/formats/record.h"
+#include "imdial/validators/select.h"
 
 namespace imdial::validators {
 
@@ -45,6 +46,8 @@ DatasetStats compute_stats(const std::vector<Record>& records,
 struct StatsOptions {
   std::vector<std::filesystem::path> inputs;
   std::filesystem::path plots_dir;  // empty = no plots
+  Selection selection;              // --where / --ids: the records counted
+  std::filesystem::path data_dir;   // for a --where on findings (words/)
   Status check() const;
 };
 

@@ -13,6 +13,7 @@
 #include "imdial/validators/dataset.h"
 #include "imdial/validators/lexicon.h"
 #include "imdial/validators/rules.h"
+#include "imdial/validators/select.h"
 
 namespace imdial::validators {
 
@@ -24,6 +25,9 @@ struct ValidateOptions {
   std::vector<std::string> only;              // rule ids; empty = all
   std::vector<std::string> skip;              // rule ids
   std::filesystem::path data_dir;             // holds words/ (yes/no lists, category synonyms)
+  // --where / --ids: every rule runs on the whole dataset (duplicate ids, split leaks need all of
+  // it), and the findings of the selected records are reported (plus lines that did not parse).
+  Selection selection;
 
   double min_box_side = 4;         // box-too-small: pixels, in width and in height
   double duplicate_iou = 0.95;     // duplicate-region: IoU above this in one candidate set
@@ -36,7 +40,7 @@ struct ValidateOptions {
 
 struct ValidationReport {
   std::vector<std::filesystem::path> files;
-  std::size_t records = 0;     // records parsed
+  std::size_t records = 0;     // records parsed (selected, with --where / --ids)
   std::size_t unparsed = 0;    // lines that did not parse (schema findings when enabled)
   std::size_t rules_run = 0;
   std::vector<Finding> findings;  // in file and line order, catalogue order within a record
