@@ -4,6 +4,7 @@ imdial_library(formats
   src/input_file.cc
   src/install_layout.cc
   src/box.cc
+  src/category_list.cc
   src/chart.cc
   src/drawing.cc
   src/error.cc
@@ -21,6 +22,7 @@ imdial_library(formats
   src/raster.cc
   src/record.cc
   src/text.cc
+  src/words.cc
 )
 find_package(Threads REQUIRED)  # line_blocks.h parses on several threads
 target_link_libraries(imdial_formats

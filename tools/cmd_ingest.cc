@@ -24,6 +24,8 @@ int run_ingest(int argc, char** argv) {
   ls->add_option("--clouds", opt.clouds_dir,
                  "folder the tasks' point cloud references (data.cloud) resolve under; without it (and after it) a cloud "
                  "is looked for beside its image, then under --images");
+  ls->add_option("--categories", opt.categories_file,
+                 "map region categories to this list's names (data/categories.txt: names with synonyms); unknown ones are reported");
   ls->add_option("--mapping", opt.mapping_file,
                  "mapping of control names and labels to IM-Dial roles (default: data/labelstudio/imdial.mapping.json)");
   ls->add_option("--report", opt.report_file, "write every skipped task/region, warning and error here (JSON)");

@@ -71,6 +71,8 @@ int run_validate(int argc, char** argv) {
                           "split-near-duplicate: largest pHash Hamming distance of 64 bits (default {})");
   SelectionArgs selection;
   add_selection_options(app, selection, "report");
+  app.add_option("--categories", opt.categories_file,
+                 "a list of canonical categories with synonyms (data/categories.txt): category-not-in-list checks against it");
   app.add_flag("--list-rules", list, "print the rule catalogue and exit");
   ReportOutput output(app, "the report");
   app.add_format_option();

@@ -263,10 +263,16 @@ IngestReport run(const IngestOptions& options, std::string_view file,
   if (auto s = options.check(); !s) return fail(s.error());
   auto mapping = load_mapping(options);
   if (!mapping) return fail(mapping.error());
-  if (sink) {
-    if (auto s = sink->open(options.output); !s) return fail(s.error());
+  IngestOptions o = options;
+  if (!o.categories_file.empty() && !o.categories) {
+    auto list = CategoryList::load(o.categories_file);
+    if (!list) return fail(list.error());
+    o.categories = std::make_shared<const CategoryList>(std::move(*list));
   }
-  IngestPipeline pipeline(options, *mapping, file, sink);
+  if (sink) {
+    if (auto s = sink->open(o.output); !s) return fail(s.error());
+  }
+  IngestPipeline pipeline(o, *mapping, file, sink);
   return pipeline.run(source);
 }
 

@@ -252,6 +252,12 @@ void TaskIngester::emit(AssembledDialogue&& d, const ExportTask& task, const std
     rep.skipped.push_back({*task.id, annotation, "", std::move(d.skip)});
     return;
   }
+  if (opt_.categories)
+    for (Region& g : d.record->regions) {
+      if (g.category.empty()) continue;
+      if (auto c = opt_.categories->canonical(g.category)) g.category = std::move(*c);
+      else add_warning(rep, {"category '" + g.category + "' is not in " + opt_.categories->file() + ": kept as written", where});
+    }
   Emitted e;
   e.id = d.record->id;
   e.line_begin = out.lines.size();

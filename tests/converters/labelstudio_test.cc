@@ -1092,5 +1092,48 @@ TEST(LabelStudioCli, ConfigBoxesTasksAndConvert) {
   EXPECT_NE(read_input(tmp / "t.json", "a file")->find(R"("image":"/data/local-files/?d=imdial/kitchen_0001.png")"), std::string::npos);
 }
 
+// --categories: free-text categories as annotators type them mapped to the list's names; the
+// unknown ones kept and reported, one warning kind each.
+TEST(LabelStudioIngest, CategoriesMapToTheListAndUnknownOnesAreReported) {
+  auto category = [](const std::string& region, const std::string& text) {
+    return R"({"id":")" + region + R"(","type":"textarea","from_name":"category","to_name":"scene","value":{"text":[")" + text + R"("]}})";
+  };
+  const std::string text = task_with(rect("t", "R0_target", kGeom) + "," + rect("o", "R0", R"("x":50,"y":50,"width":20,"height":20)") +
+                                     "," + rect("z", "R0", R"("x":70,"y":10,"width":20,"height":20)") + "," + kUtt + "," +
+                                     category("t", "Coke cans ") + "," + category("o", "box of cereal") + "," + category("z", "teapot"));
+  IngestOptions o = options_for("mem.json");
+  auto list = CategoryList::parse("coke can: can of coke\ncereal box: box of cereal\n", "cats.txt");
+  ASSERT_TRUE(list.ok()) << list.error().str();
+  o.categories = std::make_shared<const CategoryList>(std::move(*list));
+  IngestReport r = ingest_labelstudio_text(text, "mem.json", o);
+  ASSERT_TRUE(r.errors.empty()) << r.errors[0].str();
+  ASSERT_EQ(r.dataset.size(), 1u);
+  std::vector<std::string> got;
+  for (const Region& g : r.dataset[0].regions) got.push_back(g.category);
+  EXPECT_EQ(got, (std::vector<std::string>{"coke can", "cereal box", "teapot"}));
+  ASSERT_EQ(r.warnings.count("category 'teapot' is not in cats.txt: kept as written"), 1u);
+  // Without a list the categories stay as typed.
+  IngestReport plain = ingest_labelstudio_text(text, "mem.json", options_for("mem.json"));
+  ASSERT_EQ(plain.dataset.size(), 1u);
+  EXPECT_EQ(plain.dataset[0].regions[0].category, "Coke cans");  // (ingest trims the typed text)
+}
+
+TEST(CategoryList, NamesSynonymsPluralsAndItsErrors) {
+  auto list = CategoryList::parse("# comment\ncoke can: can of coke, Coca-Cola can\nmug\nglass: tumbler  # drinking glass\n", "c.txt");
+  ASSERT_TRUE(list.ok()) << list.error().str();
+  EXPECT_EQ(list->names(), (std::vector<std::string>{"coke can", "mug", "glass"}));
+  EXPECT_EQ(list->canonical("Coke_Cans"), "coke can");
+  EXPECT_EQ(list->canonical("cans of coke"), std::nullopt);  // only the last word's plural
+  EXPECT_EQ(list->canonical("coca cola can"), "coke can");
+  EXPECT_EQ(list->canonical("MUGS"), "mug");
+  EXPECT_EQ(list->canonical("glasses"), "glass");
+  EXPECT_EQ(list->canonical("tumblers"), "glass");
+  EXPECT_EQ(list->canonical("cup"), std::nullopt);
+  EXPECT_EQ(CategoryList::parse("mug\ncup: Mug\n", "c.txt").error().str(), "c.txt:2: 'Mug' already stands for 'mug'");
+  EXPECT_EQ(CategoryList::parse("mug: , cup\n", "c.txt").error().str(), "c.txt:1: an empty synonym of 'mug'");
+  EXPECT_EQ(CategoryList::parse(": cup\n", "c.txt").error().str(), "c.txt:1: a line without a category name");
+  EXPECT_EQ(CategoryList::parse("# nothing\n", "c.txt").error().str(), "c.txt: no categories");
+}
+
 }  // namespace
 }  // namespace imdial::converters

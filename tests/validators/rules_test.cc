@@ -141,11 +141,29 @@ TEST(Rules, EveryRuleTripsAndPasses) {
   }
 }
 
+// category-not-in-list needs a list (--categories): without one it has nothing to check.
+TEST(Rules, CategoryNotInListChecksAgainstTheGivenList) {
+  ValidateOptions o;
+  auto list = CategoryList::parse("coke can: can of coke\nwater bottle\n", "cats.txt");
+  ASSERT_TRUE(list.ok());
+  o.categories = std::make_shared<const CategoryList>(std::move(*list));
+  EXPECT_TRUE(findings_of(check({good_record()}, o), "category-not-in-list").empty());
+  std::vector<Record> bad{good_record()};
+  bad[0].regions[1].category = "Teapots";
+  auto hits = findings_of(check(bad, o), "category-not-in-list");
+  ASSERT_EQ(hits.size(), 1u);
+  EXPECT_EQ(hits[0].str(), "mem.imdial.jsonl:1: warning [category-not-in-list] record 'val-0001' regions[1].category: 'Teapots' is "
+                           "not in cats.txt (fix: use the list's name, add it (or a synonym) to the list, or map it at ingest "
+                           "with --categories)");
+  EXPECT_TRUE(findings_of(check(bad), "category-not-in-list").empty());  // no list
+}
+
 TEST(Rules, EveryRuleHasACase) {
   std::set<std::string> covered;
   for (const auto& c : rule_cases()) covered.insert(c.rule);
   // Tested through files below.
-  for (const char* id : {"schema", "image-missing", "image-sha256", "image-size", "split-near-duplicate"}) covered.insert(id);
+  for (const char* id : {"schema", "image-missing", "image-sha256", "image-size", "split-near-duplicate", "category-not-in-list"})
+    covered.insert(id);
   for (const Rule& r : rules()) EXPECT_TRUE(covered.count(std::string(r.id))) << r.id << " has no trip/pass test";
 }
 

@@ -41,6 +41,8 @@ constexpr Rule kRules[] = {
      "rephrase the utterance as an intention (\"I am thirsty\"), without the object's name"},
     {"target-category-missing", S::kWarning, "the target region has no category",
      "set regions[target].category (needed by names-category, stratified splits and unseen checks)"},
+    {"category-not-in-list", S::kWarning, "every region's category is in the --categories list (by name or synonym)",
+     "use the list's name, add it (or a synonym) to the list, or map it at ingest with --categories"},
     {"duplicate-region", S::kWarning, "two regions of one candidate set are the same or overlap with IoU > 0.95",
      "remove the duplicate from the candidate set"},
     {"image-missing", S::kError, "the image file does not exist or cannot be decoded",

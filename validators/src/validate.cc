@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <memory>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
@@ -46,6 +47,7 @@ struct Rules {
   const Rule& answer_polarity = rule("answer-polarity");
   const Rule& names_category = rule("names-category");
   const Rule& category_missing = rule("target-category-missing");
+  const Rule& category_not_in_list = rule("category-not-in-list");
   const Rule& duplicate_region = rule("duplicate-region");
   const Rule& image_missing = rule("image-missing");
   const Rule& image_sha256 = rule("image-sha256");
@@ -244,6 +246,15 @@ void Checker::check_record(std::size_t i) {
             quote_text(r.utterance) + " names the target's category '" + category + "' (as \"" + name + "\")");
     }
   }
+
+  // category-not-in-list: only with a list (--categories).
+  if (o_.categories && on(R.category_not_in_list))
+    for (std::size_t k = 0; k < r.regions.size(); ++k) {
+      const std::string& c = r.regions[k].category;
+      if (!c.empty() && !o_.categories->canonical(c))
+        add(R.category_not_in_list, i, index_path("regions", k) + ".category",
+            "'" + c + "' is not in " + o_.categories->file());
+    }
 
   // duplicate-region, once per pair of regions in a record.
   if (on(R.duplicate_region)) {
@@ -465,7 +476,13 @@ Result<ValidationReport> validate(const ValidateOptions& options) {
   return validate_loaded(*dataset, options);
 }
 
-Result<ValidationReport> validate_loaded(const Dataset& dataset, const ValidateOptions& options) {
+Result<ValidationReport> validate_loaded(const Dataset& dataset, const ValidateOptions& options_in) {
+  ValidateOptions options = options_in;
+  if (!options.categories_file.empty() && !options.categories) {
+    auto list = CategoryList::load(options.categories_file);
+    if (!list) return list.error();
+    options.categories = std::make_shared<const CategoryList>(std::move(*list));
+  }
   auto selection = select_rules({options.only, options.skip, options.images});
   if (!selection) return selection.error();
   Lexicon lexicon;

@@ -13,6 +13,7 @@
 #include <functional>
 #include <iosfwd>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,6 +21,7 @@
 
 #include "imdial/converters/dataset_formats.h"
 #include "imdial/formats/box.h"
+#include "imdial/formats/category_list.h"
 #include "imdial/formats/error.h"
 #include "imdial/formats/record.h"
 
@@ -101,6 +103,11 @@ struct IngestOptions {
   std::filesystem::path clouds_dir;  // where data[cloud_key] resolves; empty = images_dir
   std::filesystem::path mapping_file;  // empty = default_labelstudio_mapping()
   std::filesystem::path report_file;   // empty = no report file
+  // --categories FILE (formats/category_list.h): each region's category becomes the list's name
+  // for it ("Coke cans " -> "coke can"); a category the list does not know is kept as written and
+  // reported, one warning kind per category. Loaded from the file by the ingest when not given.
+  std::filesystem::path categories_file;
+  std::shared_ptr<const CategoryList> categories;
   AnnotationChoice annotations = AnnotationChoice::kSingle;
   bool use_predictions = false;  // predictions count as annotations
   bool ignore_unknown = false;   // unknown controls/labels: skip and list instead of failing

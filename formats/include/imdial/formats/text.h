@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace imdial {
 
@@ -29,6 +30,18 @@ double round_decimals(double v, int decimals);
 // computed from Label Studio's percentages (403.00000000000006 from 83.95833333333334 % of 480)
 // comes back as what was drawn (403). Farther values are left exact.
 double snap_micro(double v);
+
+// Lower-case (ASCII), every byte that is not an ASCII letter or digit becomes a space (bytes of
+// UTF-8 sequences are kept as letters), runs of spaces collapsed, trimmed:
+// "That's right!" -> "that s right". How category names and answers are compared everywhere.
+std::string normalise_words(std::string_view text);
+
+// English plural of one word by rule: +s; +es after s, x, z, ch, sh; consonant+y -> ies;
+// f / fe -> ves (also +s, both kept by plural_forms).
+std::vector<std::string> plural_forms(std::string_view word);
+// Singular guesses of a word that may be plural ("boxes" -> "box"; "batteries" -> "battery"); wrong
+// guesses ("boxe") are harmless where they only have to not be other words.
+std::vector<std::string> singular_forms(std::string_view word);
 
 // "1 task", "2 tasks", "0 tasks": a count with its noun (`many` when not the noun + "s").
 std::string plural(std::size_t n, std::string_view one, std::string_view many = {});

@@ -9,17 +9,14 @@
 #include <vector>
 
 #include "imdial/formats/error.h"
+#include "imdial/formats/text.h"
 
 namespace imdial::validators {
 
-// Lower-case (ASCII), every byte that is not an ASCII letter or digit becomes a space (bytes of
-// UTF-8 sequences are kept as letters), runs of spaces collapsed, trimmed:
-// "That's right!" -> "that s right".
-std::string normalise_words(std::string_view text);
-
-// English plural of one word by rule: +s; +es after s, x, z, ch, sh; consonant+y -> ies;
-// f / fe -> ves (also +s, both kept by plural_forms).
-std::vector<std::string> plural_forms(std::string_view word);
+// normalise_words and plural_forms are formats/text.h's (the category lists use them too).
+using ::imdial::normalise_words;
+using ::imdial::plural_forms;
+using ::imdial::singular_forms;
 
 enum class Polarity { kNone, kYes, kNo };
 std::string_view to_string(Polarity polarity);

@@ -5,9 +5,11 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "imdial/formats/category_list.h"
 #include "imdial/formats/error.h"
 #include "imdial/formats/media_paths.h"
 #include "imdial/validators/dataset.h"
@@ -28,6 +30,10 @@ struct ValidateOptions {
   // --where / --ids: every rule runs on the whole dataset (duplicate ids, split leaks need all of
   // it), and the findings of the selected records are reported (plus lines that did not parse).
   Selection selection;
+  // --categories FILE: the rule category-not-in-list checks every region's category against it
+  // (formats/category_list.h); without one the rule has nothing to check.
+  std::filesystem::path categories_file;
+  std::shared_ptr<const CategoryList> categories;  // loaded from categories_file by validate()
 
   double min_box_side = 4;         // box-too-small: pixels, in width and in height
   double duplicate_iou = 0.95;     // duplicate-region: IoU above this in one candidate set
