@@ -15,6 +15,7 @@ imdial_library(formats
   src/imdial_reader.cc
   src/json.cc
   src/json_read.cc
+  src/labelstudio_reference.cc
   src/lines.cc
   src/media_paths.cc
   src/ordered_pool.cc

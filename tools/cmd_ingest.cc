@@ -20,7 +20,11 @@ int run_ingest(int argc, char** argv) {
   ls->add_option("export", opt.input, "the export (a task array, or one task object)")->required();
   ls->add_option("-o,--output", opt.output, "IM-Dial output (written atomically, only when there are no errors)")
       ->required();
-  ls->add_option("--images", opt.images_dir, "folder the export's image references resolve under")->required();
+  auto* images = ls->add_option("--images", opt.images_dir, "folder the export's image references resolve under");
+  ls->add_flag("--no-images", opt.no_images,
+               "images are not on this machine (Label Studio's storage): sizes from original_width/original_height, "
+               "image.file the task's reference, no sha256; commands that need pixels take --image-root DIR later")
+      ->excludes(images);
   ls->add_option("--clouds", opt.clouds_dir,
                  "folder the tasks' point cloud references (data.cloud) resolve under; without it (and after it) a cloud "
                  "is looked for beside its image, then under --images");
@@ -44,6 +48,8 @@ int run_ingest(int argc, char** argv) {
   ls->add_option("--split", split, with_default("split of tasks whose data has no imdial_split (default {})", to_string(opt.split)));
   add_format_option(*ls, format);
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
+  if (opt.images_dir.empty() && !opt.no_images)
+    return report_error(make_error("give --images DIR (the folder of the export's images) or --no-images", "--images"));
   if (int rc = parse_if_given(*ls, "--annotations", annotations, converters::parse_annotation_choice, opt.annotations); rc >= 0)
     return rc;
   if (int rc = parse_if_given(*ls, "--split", split, parse_split, opt.split); rc >= 0) return rc;

@@ -182,6 +182,8 @@ AssembledDialogue assemble_dialogue(std::span<const Item> items, const LabelStud
     size = decoded;
   }
   if (!size) {
+    if (options.no_images) return fail(boxes.empty() ? std::string("result") : first(0).path() + ".original_width",
+                                   "missing: with --no-images the image's size comes from original_width/original_height");
     if (!boxes.empty()) return fail(first(0).path() + ".original_width", "missing, and no --images folder to read the image's size from");
     size = Size{0, 0};
   }

@@ -16,17 +16,17 @@
 #include <unordered_map>
 #include <vector>
 
+#include "imdial/formats/labelstudio_reference.h"
 #include "labelstudio_stream.h"
 
 namespace imdial::converters::ls {
 
-// Where an image reference from task.data points under `images_dir`: the candidate paths in the
-// order tried.
-std::vector<std::filesystem::path> image_candidates(std::string_view reference, const std::filesystem::path& images_dir);
-// The local file name a reference stands for (upload prefix stripped, ?d= decoded): used as the
-// record's image file when no images folder is given.
-std::string image_local_name(std::string_view reference);
-std::string url_decode(std::string_view text);
+// Image references are formats' (labelstudio_reference.h): every command resolves them alike.
+inline std::vector<std::filesystem::path> image_candidates(std::string_view reference, const std::filesystem::path& images_dir) {
+  return labelstudio_image_candidates(reference, images_dir);
+}
+inline std::string image_local_name(std::string_view reference) { return labelstudio_local_name(reference); }
+using ::imdial::url_decode;
 
 // Image facts (sha256, decoded size) by resolved path, shared by the worker threads. Each file is
 // read and hashed once, by the first thread that needs it, while the others wait for it. Its

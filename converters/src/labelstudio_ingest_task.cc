@@ -201,7 +201,7 @@ AssembledDialogue TaskIngester::assemble(const ExportTask& task, const ExportAnn
     facts.sha256 = image->sha256;
     facts.opened = true;
   } else {
-    local_name = image_local_name(reference);
+    local_name = opt_.no_images ? reference : image_local_name(reference);
     facts.file = local_name;
   }
   DialogueContext context;

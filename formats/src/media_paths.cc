@@ -1,12 +1,25 @@
 #include "imdial/formats/media_paths.h"
 
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/labelstudio_reference.h"
 
 namespace imdial {
 namespace {
 
 std::filesystem::path under(const std::filesystem::path& dataset_file, const std::string& file,
                             const std::filesystem::path& root) {
+  // A Label Studio reference (a dataset ingested with --no-images) resolves under the root as the
+  // ingest resolves it under --images: the first candidate that is a file (else the first, for the
+  // message).
+  if (is_labelstudio_reference(file)) {
+    if (root.empty()) return std::filesystem::path(file);
+    const auto candidates = labelstudio_image_candidates(file, root);
+    for (const auto& c : candidates) {
+      std::error_code ec;
+      if (std::filesystem::is_regular_file(c, ec)) return c;
+    }
+    return candidates.empty() ? root / labelstudio_local_name(file) : candidates.front();
+  }
   std::filesystem::path p(file);
   if (p.is_absolute() || root.empty()) return resolve_relative(dataset_file, file);
   return root / p;
@@ -16,6 +29,11 @@ Status check_file(const std::filesystem::path& resolved, const Record& record, c
                   const char* kind, const char* field, const char* option, bool root_given) {
   std::error_code ec;
   if (std::filesystem::is_regular_file(resolved, ec)) return {};
+  if (is_labelstudio_reference(stored))
+    return make_error("record '" + record.id + "': " + kind + " '" + stored + "' is a Label Studio reference, not a local file" +
+                          (root_given ? " (not found under " + std::string(option) + ": tried " + resolved.string() + ")"
+                                      : std::string(" (ingested with --no-images): give ") + option + " DIR, the folder holding the images"),
+                      field);
   std::string m = "record '" + record.id + "': " + kind + " '" + stored + "' not found at " + resolved.string();
   if (!std::filesystem::path(stored).is_absolute())
     m += root_given ? std::string(" (under ") + option + ")"
@@ -57,7 +75,9 @@ std::string path_from(const std::filesystem::path& folder, const std::filesystem
 }
 
 std::string rebase_path(const std::filesystem::path& from_file, const std::filesystem::path& to_file, const std::string& path) {
-  if (path.empty() || std::filesystem::path(path).is_absolute() || from_file.empty() || to_file.empty()) return path;
+  if (path.empty() || std::filesystem::path(path).is_absolute() || from_file.empty() || to_file.empty() ||
+      is_labelstudio_reference(path))
+    return path;
   return path_from(std::filesystem::absolute(to_file).parent_path(), resolve_relative(std::filesystem::absolute(from_file), path));
 }
 

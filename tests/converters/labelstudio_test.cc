@@ -1135,5 +1135,40 @@ TEST(CategoryList, NamesSynonymsPluralsAndItsErrors) {
   EXPECT_EQ(CategoryList::parse("# nothing\n", "c.txt").error().str(), "c.txt: no categories");
 }
 
+// --no-images: sizes from the export, the reference kept as image.file, no hash; a task without
+// sizes is an error naming it; the commands that need pixels say the image is not local.
+TEST(LabelStudioIngest, NoImagesKeepsTheReferenceAndTakesTheSizeFromTheExport) {
+  TempDir tmp;
+  const std::string text = R"([{"id": 40, "data": {"image": "/data/upload/3/1f2e3d4c-kitchen_0001.png"}, "annotations": [{"id": 9, "result": [)" +
+                           rect("t", "R0_target", kGeom) + "," + kUtt + "]}]}]";
+  imdial::testing::spit(tmp / "e.json", text);
+  IngestOptions o;
+  o.input = tmp / "e.json";
+  o.output = tmp / "d.imdial.jsonl";
+  o.no_images = true;
+  IngestReport r = ingest_labelstudio(o);
+  ASSERT_TRUE(r.errors.empty()) << r.errors[0].str();
+  LoadedDataset d = read_imdial_file(o.output);
+  ASSERT_EQ(d.records.size(), 1u);
+  EXPECT_EQ(d.records[0].image.file, "/data/upload/3/1f2e3d4c-kitchen_0001.png");
+  EXPECT_EQ(d.records[0].image.size(), (Size{640, 480}));
+  EXPECT_TRUE(d.records[0].image.sha256.empty());
+  // Export needs the pixels: one line saying why and how; --image-root finds the upload by its name.
+  auto no_root = imdial::testing::run_imdial({"export", "all", o.output.string(), "-o", (tmp / "x").string()});
+  EXPECT_EQ(no_root.exit_code, 2);
+  EXPECT_EQ(no_root.err, "imdial: " + o.output.string() + ":1: image.file: record 'ls-40': image "
+                         "'/data/upload/3/1f2e3d4c-kitchen_0001.png' is a Label Studio reference, not a local file "
+                         "(ingested with --no-images): give --image-root DIR, the folder holding the images\n");
+  auto rooted = imdial::testing::run_imdial({"export", "all", o.output.string(), "-o", (tmp / "x").string(), "--image-root", kImages.string()});
+  EXPECT_EQ(rooted.exit_code, 0) << rooted.err;
+  // Without sizes there is nothing to take them from.
+  const std::string no_size = R"([{"id": 41, "data": {"image": "s3://bucket/a.png"}, "annotations": [{"id": 9, "result": [)" +
+                              rect("t", "R0_target", kGeom, R"("image_rotation":0)") + "," + kUtt + "]}]}]";
+  IngestReport bad = ingest_labelstudio_text(no_size, "e.json", o);
+  ASSERT_EQ(bad.errors.size(), 1u);
+  EXPECT_EQ(bad.errors[0].str(), "e.json:@1: task 41: annotation 9: result[0].original_width: missing: with --no-images the "
+                                 "image's size comes from original_width/original_height");
+}
+
 }  // namespace
 }  // namespace imdial::converters

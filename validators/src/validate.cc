@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
@@ -20,6 +20,7 @@
 #include "imdial/formats/image_codecs.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
+#include "imdial/formats/labelstudio_reference.h"
 
 namespace imdial::validators {
 namespace {
@@ -306,7 +307,11 @@ void Checker::check_images() {
     if (it == cache.end()) it = cache.emplace(path, read_image_info(path)).first;
     const Result<ImageInfo>& info = it->second;
     if (!info) {
-      add(R.image_missing, i, "image.file", path.string() + ": " + info.error().message);
+      // A Label Studio reference (ingested with --no-images) says so, in check_image_file's words.
+      auto local = check_image_file(d_.file_of(i), r, o_.roots);
+      add(R.image_missing, i, "image.file",
+          !local && is_labelstudio_reference(r.image.file) ? local.error().message.substr(local.error().message.find(": ") + 2)
+                                                           : path.string() + ": " + info.error().message);
       continue;
     }
     image_of_[i] = *info;

@@ -99,7 +99,12 @@ Result<AnnotationChoice> parse_annotation_choice(std::string_view text);
 struct IngestOptions {
   std::filesystem::path input;
   std::filesystem::path output;
-  std::filesystem::path images_dir;  // required by the command; empty = do not open images
+  std::filesystem::path images_dir;  // the command needs it or no_images; empty = do not open images
+  // --no-images: no image is opened; each record's size comes from the regions'
+  // original_width/original_height (a task without them is an error naming it), image.file is the
+  // task's image reference as written (resolved under --image-root by the commands that need
+  // pixels: formats/labelstudio_reference.h), and no sha256 is recorded.
+  bool no_images = false;
   std::filesystem::path clouds_dir;  // where data[cloud_key] resolves; empty = images_dir
   std::filesystem::path mapping_file;  // empty = default_labelstudio_mapping()
   std::filesystem::path report_file;   // empty = no report file
