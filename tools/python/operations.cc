@@ -8,7 +8,6 @@
 #include "imdial/eval/evaluate.h"
 #include "imdial/formats/install_layout.h"
 #include "imdial/formats/media_paths.h"
-#include "imdial/validators/dataset.h"
 #include "imdial/validators/split.h"
 #include "imdial/validators/validate.h"
 
@@ -42,14 +41,8 @@ py::object validate(const py::handle& source, bool images, const py::handle& ima
   Result<validators::ValidationReport> report = make_error("not run");
   if (py::isinstance<py::list>(source) || py::isinstance<py::tuple>(source)) {
     Records in = to_records(source, dataset);
-    validators::Dataset d;
-    d.files.push_back(in.file);
-    for (std::size_t i = 0; i < in.records.size(); ++i) {
-      d.where.push_back({0, in.lines[i]});
-      d.records.push_back(std::move(in.records[i]));
-    }
     py::gil_scoped_release release;
-    report = validators::validate_loaded(d, o);
+    report = validators::validate_records(in.records, in.file, o);
   } else {
     if (py::isinstance<py::str>(source) || py::hasattr(source, "__fspath__")) o.inputs.push_back(to_path(source));
     else for (const py::handle& p : py::reinterpret_borrow<py::iterable>(source)) o.inputs.push_back(to_path(p));

@@ -22,15 +22,9 @@ namespace {
 // there is one (as split does).
 Result<std::vector<Finding>> output_errors(const std::vector<Record>& records, const std::filesystem::path& output,
                                            const std::filesystem::path& data_dir) {
-  Dataset d;
-  d.files.push_back(output);
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    d.records.push_back(records[i]);
-    d.where.push_back({0, static_cast<std::int64_t>(i) + 1});
-  }
   ValidateOptions o;
   o.data_dir = data_dir;
-  auto report = validate_loaded(d, o);
+  auto report = validate_records(records, output, o);
   if (!report) return report.error();
   std::vector<Finding> errors;
   for (Finding& f : report->findings)

@@ -415,20 +415,14 @@ Result<Selection> make_selection(const std::string& where, const std::filesystem
   return s;
 }
 
-std::vector<std::vector<std::string>> findings_by_record(const std::vector<Record>& records,
-                                                         const std::filesystem::path& dataset_file,
-                                                         const std::filesystem::path& data_dir) {
-  Dataset d;
-  d.files.push_back(dataset_file);
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    d.records.push_back(records[i]);
-    d.where.push_back({0, static_cast<std::int64_t>(i) + 1});
-  }
+Result<std::vector<std::vector<std::string>>> findings_by_record(const std::vector<Record>& records,
+                                                                 const std::filesystem::path& dataset_file,
+                                                                 const std::filesystem::path& data_dir) {
   ValidateOptions o;
   o.data_dir = data_dir;
+  auto report = validate_records(records, dataset_file, o);
+  if (!report) return report.error();
   std::vector<std::vector<std::string>> out(records.size());
-  auto report = validate_loaded(d, o);
-  if (!report) return out;
   for (const Finding& f : report->findings)
     if (f.line >= 1 && static_cast<std::size_t>(f.line) <= records.size()) out[f.line - 1].emplace_back(f.rule->id);
   return out;
@@ -445,7 +439,11 @@ Result<std::vector<std::size_t>> select_records(const Selection& s, const std::v
                                                  (missing.size() > 1 ? " (and " + std::to_string(missing.size() - 1) + " more)" : ""));
   }
   std::vector<std::vector<std::string>> findings;
-  if (s.needs_findings()) findings = findings_by_record(records, dataset_file, data_dir);
+  if (s.needs_findings()) {
+    auto f = findings_by_record(records, dataset_file, data_dir);
+    if (!f) return f.error();
+    findings = std::move(*f);
+  }
   std::vector<std::size_t> out;
   for (std::size_t i = 0; i < records.size(); ++i)
     if (s.selects(records[i], findings.empty() ? std::span<const std::string>() : std::span<const std::string>(findings[i])))

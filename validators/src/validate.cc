@@ -481,6 +481,15 @@ Result<ValidationReport> validate(const ValidateOptions& options) {
   return validate_loaded(*dataset, options);
 }
 
+Result<ValidationReport> validate_records(const std::vector<Record>& records, const std::filesystem::path& file,
+                                          const ValidateOptions& options) {
+  Dataset d;
+  d.files.push_back(file);
+  d.records = records;
+  for (std::size_t i = 0; i < records.size(); ++i) d.where.push_back({0, static_cast<std::int64_t>(i) + 1});
+  return validate_loaded(d, options);
+}
+
 Result<ValidationReport> validate_loaded(const Dataset& dataset, const ValidateOptions& options_in) {
   ValidateOptions options = options_in;
   if (!options.categories_file.empty() && !options.categories) {

@@ -65,9 +65,9 @@ Result<Selection> make_selection(const std::string& where, const std::filesystem
 
 // The rule ids of the findings of each record of `records` (validated together, as `imdial
 // validate` would: every rule that needs no images), by position. For a filter on findings.
-std::vector<std::vector<std::string>> findings_by_record(const std::vector<Record>& records,
-                                                         const std::filesystem::path& dataset_file,
-                                                         const std::filesystem::path& data_dir);
+Result<std::vector<std::vector<std::string>>> findings_by_record(const std::vector<Record>& records,
+                                                                 const std::filesystem::path& dataset_file,
+                                                                 const std::filesystem::path& data_dir);
 
 // The positions of `records` the selection keeps, in order; the ids of --ids that no record has are
 // an error naming the first (and how many). Findings are computed when the filter needs them.

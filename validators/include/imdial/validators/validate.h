@@ -63,6 +63,11 @@ Result<ValidationReport> validate(const ValidateOptions& options);
 // The same on a dataset already in memory (`options.inputs` is not read): the rule selection and
 // the lexicon come from `options`. Error = a bad rule selection or an unreadable lexicon.
 Result<ValidationReport> validate_loaded(const Dataset& dataset, const ValidateOptions& options);
+// Records in memory, validated as if `file` held them in this order (record i at line i + 1): how
+// merge and filter check what they write, what a --where on findings asks, and the Python module's
+// validate(records).
+Result<ValidationReport> validate_records(const std::vector<Record>& records, const std::filesystem::path& file,
+                                          const ValidateOptions& options);
 
 // The core, on a dataset in memory. `dataset.read_errors` become `schema` findings.
 ValidationReport validate_dataset(const Dataset& dataset, const Lexicon& lexicon, const ValidateOptions& options,
