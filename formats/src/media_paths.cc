@@ -32,7 +32,7 @@ Status check_file(const std::filesystem::path& resolved, const Record& record, c
   if (is_labelstudio_reference(stored))
     return make_error("record '" + record.id + "': " + kind + " '" + stored + "' is a Label Studio reference, not a local file" +
                           (root_given ? " (not found under " + std::string(option) + ": tried " + resolved.string() + ")"
-                                      : std::string(" (ingested with --no-images): give ") + option + " DIR, the folder holding the images"),
+                                      : std::string(" (ingested with --no-images): give ") + option + " DIR, the folder holding them"),
                       field);
   std::string m = "record '" + record.id + "': " + kind + " '" + stored + "' not found at " + resolved.string();
   if (!std::filesystem::path(stored).is_absolute())

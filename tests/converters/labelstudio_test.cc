@@ -1158,7 +1158,7 @@ TEST(LabelStudioIngest, NoImagesKeepsTheReferenceAndTakesTheSizeFromTheExport) {
   EXPECT_EQ(no_root.exit_code, 2);
   EXPECT_EQ(no_root.err, "imdial: " + o.output.string() + ":1: image.file: record 'ls-40': image "
                          "'/data/upload/3/1f2e3d4c-kitchen_0001.png' is a Label Studio reference, not a local file "
-                         "(ingested with --no-images): give --image-root DIR, the folder holding the images\n");
+                         "(ingested with --no-images): give --image-root DIR, the folder holding them\n");
   auto rooted = imdial::testing::run_imdial({"export", "all", o.output.string(), "-o", (tmp / "x").string(), "--image-root", kImages.string()});
   EXPECT_EQ(rooted.exit_code, 0) << rooted.err;
   // Without sizes there is nothing to take them from.
