@@ -13,6 +13,7 @@ namespace imdial::tools {
 struct SelectionArgs {
   std::string where;
   std::filesystem::path ids;
+  CLI::Option* where_option = nullptr;  // set by add_selection_options: `--where ""` is an error, not "all"
 };
 
 void add_selection_options(CLI::App& app, SelectionArgs& args, const std::string& what);

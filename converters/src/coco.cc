@@ -138,6 +138,7 @@ struct Annotation {
   std::int64_t image_id = 0;
   Box box;
   std::string category;
+  std::string path;  // annotations[i], for messages
 };
 
 struct CocoFile {
@@ -165,7 +166,8 @@ Status read_coco_file(simdjson::dom::element root, CocoFile& out) {
   std::set<std::int64_t> unlabelled;
   o.array("categories").for_each_object([&](JsonObject& c) {
     const std::int64_t id = c.integer("id");
-    categories[id] = c.string("name");
+    if (!categories.emplace(id, c.string("name")).second && !r.failed())
+      return c.fail("category id " + std::to_string(id) + " is used twice");
     if (auto x = c.get("imdial")) {
       JsonObject m = r.object(*x, c.path_of("imdial"));
       if (auto flag = m.get("no_category"); flag && flag->is_bool() && bool(flag->get_bool().value_unsafe())) unlabelled.insert(id);
@@ -193,6 +195,7 @@ Status read_coco_file(simdjson::dom::element root, CocoFile& out) {
   o.array("annotations").for_each_object([&](JsonObject& a) {
     const std::string path = index_path("annotations", i++);
     Annotation ann;
+    ann.path = path;
     const std::int64_t id = a.integer("id");
     ann.image_id = a.integer("image_id");
     const std::int64_t category = a.integer("category_id");
@@ -221,10 +224,17 @@ Status read_coco_file(simdjson::dom::element root, CocoFile& out) {
 
 // The records of an imdial-written COCO file: each image's dialogues, their regions from the
 // annotations they name, paths rebased from the COCO file to the output.
-void read_dialogues(const CocoFile& coco, std::string_view file, const FormatContext& ctx, LoadedDataset& out) {
+void read_dialogues(const CocoFile& coco, std::string_view file, const FormatContext& ctx, LoadedDataset& out,
+                    ConvertStats& stats) {
   std::vector<std::pair<std::int64_t, Record>> ordered;
+  std::set<std::int64_t> named;  // annotations some dialogue names
+  std::size_t without_dialogues = 0;
+  std::map<std::string, std::string> id_at;  // dialogue id -> its path
   for (const CocoFile::Image& im : coco.images) {
-    if (!im.dialogues) continue;
+    if (!im.dialogues) {
+      ++without_dialogues;
+      continue;
+    }
     std::size_t j = 0;
     for (simdjson::dom::element d : *im.dialogues) {
       const std::string path = index_path(im.path + ".imdial.dialogues", j++);
@@ -274,6 +284,7 @@ void read_dialogues(const CocoFile& coco, std::string_view file, const FormatCon
         w.begin_object().key("box").value(a->second.box);
         if (!a->second.category.empty()) w.key("category").value(a->second.category);
         w.end_object();
+        named.insert(id);
         ++k;
       }
       if (!ok) continue;
@@ -284,8 +295,20 @@ void read_dialogues(const CocoFile& coco, std::string_view file, const FormatCon
         continue;
       }
       if (rec->cloud) rec->cloud->file = rebased(ctx.input_path, ctx.output_path, rec->cloud->file);
+      if (auto [at, added] = id_at.emplace(rec->id, path); !added) {
+        fail("id", "dialogue id '" + rec->id + "' is also " + at->second);
+        continue;
+      }
       ordered.emplace_back(order, std::move(*rec));
     }
+  }
+  // What the records cannot hold is said, not dropped silently.
+  if (!out.records.empty() || !ordered.empty()) {
+    if (without_dialogues)
+      stats.warnings.push_back(std::to_string(without_dialogues) + " COCO images have no imdial dialogues: not in the output");
+    if (const std::size_t unnamed = coco.annotations.size() - named.size())
+      stats.warnings.push_back(std::to_string(unnamed) + " COCO annotations are no dialogue's region: not in the output "
+                               "(--from coco --dataset D adds such boxes to D's records)");
   }
   // The IM-Dial file's order (dialogues without "order", from another tool, after, as they come).
   std::stable_sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -336,8 +359,25 @@ void add_boxes_to_dataset(const CocoFile& coco, std::string_view file, const For
       ++unmatched;
       continue;
     }
+    const Record& first = d.records[match->front()];
+    if (first.image.width != im.width || first.image.height != im.height) {
+      out.errors.push_back(file_error(file, std::to_string(im.width) + "x" + std::to_string(im.height) + " is not the size of record '" +
+                                                first.id + "''s image (" + std::to_string(first.image.width) + "x" +
+                                                std::to_string(first.image.height) + "): boxes of a resized image would land elsewhere",
+                                      im.path + ".width"));
+      continue;
+    }
     auto of = coco.of_image.find(im.id);
     if (of == coco.of_image.end()) continue;
+    bool bad_box = false;
+    for (std::int64_t id : of->second) {
+      const Annotation& a = coco.annotations.at(id);
+      if (auto fault = box_fault(a.box, first.image.size())) {
+        out.errors.push_back(file_error(file, "box " + to_string(a.box) + ": " + fault->message, a.path + ".bbox"));
+        bad_box = true;
+      }
+    }
+    if (bad_box) continue;
     for (std::size_t i : *match) {
       Record& r = d.records[i];
       for (std::int64_t id : of->second) {
@@ -386,7 +426,7 @@ LoadedDataset read_coco(std::istream& in, std::string_view file, const FormatCon
     add_boxes_to_dataset(coco, file, ctx, out, stats);
     return out;
   }
-  read_dialogues(coco, file, ctx, out);
+  read_dialogues(coco, file, ctx, out, stats);
   if (out.records.empty() && out.errors.empty())
     out.errors.push_back(file_error(file, "a COCO file without imdial's dialogues (images[].imdial): give --dataset D to add "
                                           "its boxes to D's records as regions"));

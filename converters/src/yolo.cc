@@ -45,8 +45,10 @@ struct StagedFolder {
 
 }  // namespace
 
-Status write_yolo(const std::filesystem::path& dir, const std::vector<Record>& records, const FormatContext& ctx,
+Status write_yolo(const std::filesystem::path& dir_given, const std::vector<Record>& records, const FormatContext& ctx,
                   ConvertStats& stats) {
+  // "out/" is the folder "out".
+  const std::filesystem::path dir = dir_given.has_filename() ? dir_given : dir_given.parent_path();
   std::error_code ec;
   if (std::filesystem::exists(dir, ec)) {
     if (!std::filesystem::is_directory(dir, ec)) return file_error(dir.string(), "exists and is not a folder: yolo writes a folder");
@@ -79,18 +81,21 @@ Status write_yolo(const std::filesystem::path& dir, const std::vector<Record>& r
   };
   std::map<Split, std::vector<Image>> splits;
   std::map<std::pair<Split, std::string>, std::size_t> index;  // (split, resolved file) -> image
-  std::map<std::pair<Split, std::string>, int> names_used;
+  std::set<std::pair<Split, std::string>> stems_used;  // labels are named by stem: a.png and a.jpg collide
   std::size_t clipped = 0;
   const auto input = std::filesystem::absolute(ctx.input_path.empty() ? std::filesystem::path("x") : ctx.input_path);
-  for (const Record& r : records) {
-    const std::filesystem::path file = resolve_relative(input, r.image.file).lexically_normal();
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const Record& r = records[i];
+    // The links must reach the images: a missing one (or a Label Studio reference) is an error.
+    if (auto found = check_image_file(input, r, {}); !found) return at_line(found.error(), ctx.input_path.string(), 0);
+    const std::filesystem::path file = image_path(input, r.image.file).lexically_normal();
     auto key = std::make_pair(r.split, file.string());
     auto [it, added] = index.emplace(key, splits[r.split].size());
     if (added) {
-      Image im{file, r.image.width, r.image.height, file.filename().string(), {}, {}};
-      // Two files with one name in a split: the later ones get "-2", "-3", ... before the extension.
-      if (int n = ++names_used[{r.split, im.name}]; n > 1)
-        im.name = file.stem().string() + "-" + std::to_string(n) + file.extension().string();
+      // Two images with one stem in a split: the later get "-2", "-3", ... (the first free).
+      std::string stem = file.stem().string();
+      for (int n = 2; !stems_used.emplace(r.split, stem).second; ++n) stem = file.stem().string() + "-" + std::to_string(n);
+      Image im{file, r.image.width, r.image.height, stem + file.extension().string(), {}, {}};
       splits[r.split].push_back(std::move(im));
     }
     Image& im = splits[r.split][it->second];

@@ -116,10 +116,14 @@ EvalResult run_eval(const EvalOptions& o) {
   if (result.report && !o.viz_dir.empty()) {
     // The viz draws whole dialogues, so it reads the files again in full (viz sets are small).
     LoadedDataset data = read_imdial_file(o.dataset);
+    // The dialogues scored: with --where / --ids, the selection's only.
+    auto scored = [&](const std::string& id) { return !o.selected || o.selected->count(id) > 0; };
+    std::erase_if(data.records, [&](const Record& r) { return !scored(r.id); });
     std::vector<Prediction> predictions;
     for (std::size_t f = 0; f < o.predictions.size(); ++f) {
       LoadedPredictions loaded = read_predictions_file(o.predictions[f], o.method);
       for (Prediction& p : loaded.predictions) {
+        if (!scored(p.id)) continue;
         if (!o.labels.empty()) p.method = o.labels[f];
         predictions.push_back(std::move(p));
       }

@@ -28,6 +28,8 @@ std::string trimmed(std::string_view s) {
 Result<CategoryList> CategoryList::parse(std::string_view text, std::string_view file) {
   CategoryList list;
   list.file_ = std::string(file);
+  std::unordered_map<std::string, std::size_t> written;  // the names and synonyms as written
+  std::vector<std::vector<std::string>> terms_of;        // per name: itself and its synonyms
   std::int64_t line_number = 0;
   std::size_t start = 0;
   while (start < text.size()) {
@@ -57,14 +59,19 @@ Result<CategoryList> CategoryList::parse(std::string_view text, std::string_view
     }
     const std::size_t id = list.names_.size();
     list.names_.push_back(name);
-    // The written forms first: a plural guess never takes a key a name has.
     for (const std::string& t : terms) {
       const std::string key = normalise_words(t);
-      auto [it, added] = list.index_.emplace(key, id);
+      auto [it, added] = written.emplace(key, id);
       if (!added && it->second != id)
         return fail("'" + t + "' already stands for '" + list.names_[it->second] + "'");
     }
-    for (const std::string& t : terms) {
+    terms_of.push_back(std::move(terms));
+  }
+  // The written forms first, every line's: a plural or singular guess never takes a key a name
+  // or synonym has, whichever line comes first ("glass" and "glasses" may both be names).
+  list.index_ = written;
+  for (std::size_t id = 0; id < terms_of.size(); ++id) {
+    for (const std::string& t : terms_of[id]) {
       // Plurals of the list's names ("glasses"), and singular guesses for plural names.
       const std::string n = normalise_words(t);
       const auto sp = n.rfind(' ');

@@ -146,8 +146,9 @@ std::vector<std::filesystem::path> labelstudio_image_candidates(std::string_view
   for (const std::string& r : rel) {
     if (r.empty()) continue;
     std::filesystem::path rp(r);
-    // A reference never leaves the images folder.
-    if (std::any_of(rp.begin(), rp.end(), [](const std::filesystem::path& c) { return c == ".."; })) continue;
+    // A reference never leaves the images folder (no "..", and no root: "%2Fetc" decodes to one).
+    if (rp.has_root_path() || std::any_of(rp.begin(), rp.end(), [](const std::filesystem::path& c) { return c == ".."; }))
+      continue;
     std::filesystem::path full = dir / rp;
     if (std::find(out.begin(), out.end(), full) == out.end()) out.push_back(full);
   }

@@ -89,11 +89,14 @@ void rebase_record_paths(Record& r, const std::filesystem::path& from_file, cons
 std::vector<Error> relocate_dataset(const RelocateOptions& o, std::size_t* count) {
   const std::filesystem::path to = o.output.parent_path();
   return map_imdial_file(o.input, o.output, [&](Record& r) -> Status {
-    if (auto s = check_image_file(o.input, r, o.roots); !s) return s;
-    if (auto s = check_cloud_file(o.input, r, o.roots); !s) return s;
-    if (!std::filesystem::path(r.image.file).is_absolute())
+    // Label Studio references (--no-images) are no paths relative to the dataset: left as they are.
+    if (!is_labelstudio_reference(r.image.file))
+      if (auto s = check_image_file(o.input, r, o.roots); !s) return s;
+    if (r.cloud && !is_labelstudio_reference(r.cloud->file))
+      if (auto s = check_cloud_file(o.input, r, o.roots); !s) return s;
+    if (!std::filesystem::path(r.image.file).is_absolute() && !is_labelstudio_reference(r.image.file))
       r.image.file = path_from(to, image_path(o.input, r.image.file, o.roots));
-    if (r.cloud && !std::filesystem::path(r.cloud->file).is_absolute())
+    if (r.cloud && !std::filesystem::path(r.cloud->file).is_absolute() && !is_labelstudio_reference(r.cloud->file))
       r.cloud->file = path_from(to, cloud_path(o.input, r.cloud->file, o.roots));
     return {};
   }, count);

@@ -107,7 +107,15 @@ TEST(Coco, ABoxEditedInAnotherToolComesBackEdited) {
   ASSERT_NE(text.find(before), std::string::npos);
   text.replace(text.find(before), before.size(), "\"bbox\":[305,40,100,50]");
   testing::spit(f.dir / "b" / "c.json", text);
-  ASSERT_TRUE(run(f.dir / "b" / "c.json", f.dir / "a" / "back.imdial.jsonl", "coco", "imdial").errors.empty());
+  // An annotation no dialogue names (added in another tool) is said, not dropped silently.
+  ASSERT_EQ(text.substr(text.size() - 3), "]}\n");
+  text.insert(text.size() - 3, R"(,{"id":99,"image_id":1,"category_id":1,"bbox":[1,1,5,5]})");
+  testing::spit(f.dir / "b" / "c.json", text);
+  ConvertReport edited = run(f.dir / "b" / "c.json", f.dir / "a" / "back.imdial.jsonl", "coco", "imdial");
+  ASSERT_TRUE(edited.errors.empty()) << edited.errors[0].str();
+  ASSERT_EQ(edited.stats.warnings.size(), 1u);
+  EXPECT_EQ(edited.stats.warnings[0], "1 COCO annotations are no dialogue's region: not in the output (--from coco --dataset D "
+                                      "adds such boxes to D's records)");
   LoadedDataset back = read_imdial_file(f.dir / "a" / "back.imdial.jsonl");
   EXPECT_EQ(back.records[0].regions[1].box, (Box{305, 40, 405, 90}));
   EXPECT_EQ(back.records[0].regions[0].box, (Box{5.03, 20.2, 15.15, 220.7}));  // the exact corners where unedited
@@ -167,6 +175,17 @@ TEST(Coco, EveryBadInputIsOneLocatedError) {
       {"id":"x","split":"val","utterance":"u","candidates":[3],"rounds":[],"target":0,"annotations":[]}]}}],
       "categories":[],"annotations":[]})"),
             bad + ": images[0].imdial.dialogues[0].candidates[0]: region index 3 out of range (0 regions)");
+  EXPECT_EQ(error_of(R"({"images":[],"annotations":[],"categories":[{"id":1,"name":"a"},{"id":1,"name":"b"}]})"),
+            bad + ": categories[1]: category id 1 is used twice");
+  // --dataset: a resized image's boxes, and a box outside the image.
+  EXPECT_EQ(error_of(R"({"images":[{"id":1,"file_name":"a.png","width":1280,"height":960}],"categories":[],"annotations":[]})", f.data),
+            bad + ": images[0].width: 1280x960 is not the size of record 'r0''s image (640x480): boxes of a resized image would land elsewhere");
+  EXPECT_EQ(error_of(one_image + R"("annotations":[{"id":1,"image_id":1,"category_id":1,"bbox":[600,2,50,4]}]})", f.data),
+            bad + ": annotations[0].bbox: box 600,2,650,6: reaches outside the 640x480 image (x2 650 > 640)");
+  const std::string dialogue = R"({"id":"x","split":"val","utterance":"u","candidates":[0],"rounds":[],"target":0,"annotations":[1]})";
+  EXPECT_EQ(error_of(R"({"images":[{"id":1,"file_name":"a.png","width":640,"height":480,"imdial":{"dialogues":[)" + dialogue + "," +
+                     dialogue + R"(]}}],"categories":[{"id":1,"name":"x"}],"annotations":[{"id":1,"image_id":1,"category_id":1,"bbox":[1,2,3,4]}]})"),
+            bad + ": images[0].imdial.dialogues[1].id: dialogue id 'x' is also images[0].imdial.dialogues[0]");
   // Two images of the dataset share the name the COCO file gives.
   std::vector<Record> two = records();
   two[2].image.file = "other/a.png";
@@ -220,14 +239,37 @@ TEST(Yolo, AFolderThatIsNotEmptyIsRefusedAndLeftAsItWas) {
   // An empty folder is taken.
   fs::remove(out / "mine.txt");
   EXPECT_TRUE(run(f.data, out, "imdial", "yolo").errors.empty());
-  // A failure part way (an image name too long for a link) leaves no folder and no staging folder.
-  std::vector<Record> long_name = records();
-  long_name[2].image.file = std::string(300, 'x') + ".png";
-  ASSERT_TRUE(write_imdial_file(f.dir / "a" / "long.imdial.jsonl", long_name).ok());
+  // A failure part way leaves no folder and no staging folder: an image whose name is as long as a
+  // name can be, so that its label file's name ("STEM.txt") is one byte too long.
+  const std::string long_name = std::string(253, 'x') + ".a";
+  imdial::testing::spit(f.dir / "a" / "img" / long_name, "png x");
+  std::vector<Record> long_records = records();
+  long_records[2].image.file = "img/" + long_name;
+  ASSERT_TRUE(write_imdial_file(f.dir / "a" / "long.imdial.jsonl", long_records).ok());
   ConvertReport failed = run(f.dir / "a" / "long.imdial.jsonl", f.dir / "c" / "yolo", "imdial", "yolo");
   ASSERT_EQ(failed.errors.size(), 1u);
-  EXPECT_NE(failed.errors[0].str().find("cannot create link"), std::string::npos) << failed.errors[0].str();
+  EXPECT_NE(failed.errors[0].str().find(std::string(253, 'x') + ".txt"), std::string::npos) << failed.errors[0].str();
   EXPECT_TRUE(fs::is_empty(f.dir / "c"));
+  // An image that is not there is refused before anything is made.
+  std::vector<Record> missing_image = records();
+  missing_image[2].image.file = "img/none.png";
+  ASSERT_TRUE(write_imdial_file(f.dir / "a" / "missing.imdial.jsonl", missing_image).ok());
+  ConvertReport no_image = run(f.dir / "a" / "missing.imdial.jsonl", f.dir / "c" / "yolo", "imdial", "yolo");
+  ASSERT_EQ(no_image.errors.size(), 1u);
+  EXPECT_NE(no_image.errors[0].str().find("record 'r2': image 'img/none.png' not found"), std::string::npos) << no_image.errors[0].str();
+  EXPECT_TRUE(fs::is_empty(f.dir / "c"));
+  // a.png and a.jpg in one split: two label files (labels are named by stem).
+  imdial::testing::spit(f.dir / "a" / "img" / "a.jpg", "jpg a");
+  std::vector<Record> stems = records();
+  stems[1].image.file = "img/a.jpg";
+  ASSERT_TRUE(write_imdial_file(f.dir / "a" / "stems.imdial.jsonl", stems).ok());
+  ASSERT_TRUE(run(f.dir / "a" / "stems.imdial.jsonl", f.dir / "c" / "stems", "imdial", "yolo").errors.empty());
+  EXPECT_TRUE(fs::exists(f.dir / "c" / "stems" / "labels" / "train" / "a.txt"));
+  EXPECT_TRUE(fs::exists(f.dir / "c" / "stems" / "labels" / "train" / "a-2.txt"));
+  EXPECT_EQ(imdial::testing::slurp(f.dir / "c" / "stems" / "images" / "train" / "a-2.jpg"), "jpg a");
+  // "DIR/" is the folder DIR.
+  EXPECT_TRUE(run(f.data, (f.dir / "c" / "slash").string() + "/", "imdial", "yolo").errors.empty());
+  EXPECT_TRUE(fs::exists(f.dir / "c" / "slash" / "data.yaml"));
   ConvertReport missing = run(f.data, f.dir / "nowhere" / "yolo", "imdial", "yolo");
   ASSERT_EQ(missing.errors.size(), 1u);
   EXPECT_FALSE(fs::exists(f.dir / "nowhere"));

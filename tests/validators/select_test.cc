@@ -42,6 +42,9 @@ TEST(Where, EveryFieldAndOperator) {
   EXPECT_FALSE(where("target.category == 'water bottle'", r));
   EXPECT_TRUE(where("target.category == 'can of coke'", r));
   EXPECT_TRUE(where("category != mug", r));
+  EXPECT_TRUE(where("category == 'Can_of*'", r));  // globs survive the normalisation
+  EXPECT_TRUE(where("category == '* bottle'", r));
+  EXPECT_FALSE(where("category == 'bottle*'", r));
   EXPECT_TRUE(where("regions == 2 and candidates >= 2 and rounds < 2 and rounds > 0 and rounds <= 1", r));
   EXPECT_TRUE(where("utterance contains THIRST", r));
   EXPECT_TRUE(where("utterance matches '^i am t.*y$'", r));
@@ -71,6 +74,11 @@ TEST(Where, ErrorsNameThePositionAndTheFix) {
   EXPECT_EQ(error_of("utterance matches '(('"), error_of("utterance matches '(('"));
   EXPECT_EQ(error_of("utterance matches '(('").rfind("--where: 1:19: not a regular expression: ", 0), 0u);
   EXPECT_EQ(error_of(""), "--where: 1:1: an empty expression (e.g. split == val and category == \"coke can\")");
+  EXPECT_EQ(error_of(std::string(300, '(') + "has_cloud" + std::string(300, ')')), "--where: 1:201: nested deeper than 200 levels");
+  std::string chain = "has_cloud";
+  for (int i = 0; i < 1000; ++i) chain += " or has_cloud";
+  EXPECT_EQ(error_of(chain).rfind("--where: 1:", 0), 0u);
+  EXPECT_NE(error_of(chain).find("more than 1000 tests in one expression"), std::string::npos);
   EXPECT_EQ(error_of("split ==\n  val and x == 1"), "--where: 2:11: unknown field 'x' (fields: split, id, image, category, "
                                                    "target.category, regions, candidates, rounds, utterance, question, answer, "
                                                    "finding, has_cloud)");
@@ -217,6 +225,15 @@ TEST_F(DatasetOps, StatsAndValidateTakeTheSelection) {
   auto v2 = run_imdial({"validate", all.string(), "--where", "finding == names-category"});
   EXPECT_EQ(v2.exit_code, 1);
   EXPECT_NE(v2.out.find("1 record in 1 file"), std::string::npos) << v2.out;
+  // A finding that only this run's options produce (--min-box) is what --where sees.
+  auto v3 = run_imdial({"validate", all.string(), "--min-box", "100", "--where", "finding == box-too-small"});
+  EXPECT_NE(v3.out.find("6 records in 1 file"), std::string::npos) << v3.out;
+  auto none = run_imdial({"validate", all.string(), "--where", "rounds > 5"});
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_EQ(none.err, "imdial: " + all.string() + ": the selection (--where / --ids) keeps none of its 6 records\n");
+  auto empty = run_imdial({"stats", all.string(), "--where", ""});
+  EXPECT_EQ(empty.exit_code, 2);
+  EXPECT_EQ(empty.err, "imdial: --where: 1:1: an empty expression (e.g. split == val and category == \"coke can\")\n");
 }
 
 TEST_F(DatasetOps, EvalScoresTheSelectionAndIgnoresTheOthersPredictions) {
@@ -244,6 +261,8 @@ TEST_F(DatasetOps, DiffSaysWhatChangedRecordByRecord) {
   after[1].utterance = "I'm thirsty";
   after[2].target = 1;
   after[3].rounds[0].answer = "Yes.";
+  before[5].cloud = CloudRef{"c.pcd", CloudFormat::kPcd, std::nullopt, std::nullopt};
+  after[5].cloud = CloudRef{"c.pcd", CloudFormat::kPcd, std::nullopt, 0.001};
   after.erase(after.begin() + 4);
   after.push_back(good_record("new", Split::kVal, "images/9.png"));
   const fs::path a = write("a.imdial.jsonl", before), b = write("b.imdial.jsonl", after);
@@ -255,11 +274,12 @@ TEST_F(DatasetOps, DiffSaysWhatChangedRecordByRecord) {
                    "~ r1: utterance: \"I am thirsty\" -> \"I'm thirsty\"\n"
                    "~ r2: target: 0 -> 1\n"
                    "~ r3: rounds[0].answer: \"Yes, that one.\" -> \"Yes.\"\n"
-                   "6 records in " + a.string() + ", 6 in " + b.string() + ": 1 added, 1 removed, 3 changed (4 fields), 2 unchanged\n");
+                   "~ r5: cloud.format: {\"format\":\"pcd\"} -> {\"format\":\"pcd\",\"depth_scale\":0.001}\n"
+                   "6 records in " + a.string() + ", 6 in " + b.string() + ": 1 added, 1 removed, 4 changed (5 fields), 1 unchanged\n");
   auto j = run_imdial({"diff", a.string(), b.string(), "--format", "json"});
   EXPECT_NE(j.out.find("{\"field\":\"regions[0].box\",\"kind\":\"box\",\"before\":\"60,180,140,330\",\"after\":\"62,180,140,336\",\"moved_px\":6}"),
             std::string::npos) << j.out;
-  EXPECT_NE(j.out.find("\"summary\":{\"added\":1,\"removed\":1,\"changed\":3,\"fields\":4,\"unchanged\":2}"), std::string::npos);
+  EXPECT_NE(j.out.find("\"summary\":{\"added\":1,\"removed\":1,\"changed\":4,\"fields\":5,\"unchanged\":1}"), std::string::npos);
   auto same = run_imdial({"diff", a.string(), a.string()});
   EXPECT_EQ(same.exit_code, 0);
   EXPECT_EQ(run_imdial({"diff", a.string(), (tmp_ / "nope.jsonl").string()}).exit_code, 2);

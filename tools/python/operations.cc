@@ -39,7 +39,11 @@ py::object validate(const py::handle& source, bool images, const py::handle& ima
   o.skip = strings_of(skip);
   o.data_dir = data_dir();
   Result<validators::ValidationReport> report = make_error("not run");
-  if (py::isinstance<py::list>(source) || py::isinstance<py::tuple>(source)) {
+  const bool list = py::isinstance<py::list>(source) || py::isinstance<py::tuple>(source);
+  bool all_paths = list && py::len(source) > 0;
+  if (list)
+    for (const py::handle& x : py::reinterpret_borrow<py::iterable>(source)) all_paths = all_paths && is_path(x);
+  if (list && !all_paths) {
     Records in = to_records(source, dataset);
     py::gil_scoped_release release;
     report = validators::validate_records(in.records, in.file, o);
@@ -112,6 +116,12 @@ py::list training_examples(const py::handle& source, const std::string& module, 
     if (!errors.empty()) continue;
     examples.clear();
     converters::build_record_examples(rec, index.next(rec.split), o.modules, settings, counts, skipped, examples);
+    if (examples.empty()) continue;
+    // As export: the rows' images must be there (a DataLoader worker would fail on them later).
+    if (auto found = check_image_file(in.file, rec, roots); !found) {
+      errors.push_back(at_line(found.error(), in.file.string(), line));
+      continue;
+    }
     const std::string image = image_path(in.file, rec.image.file, roots).string();
     for (const converters::ExportExample& e : examples) {
       std::string text;
@@ -150,13 +160,14 @@ eval::EvalOptions eval_options(const py::handle& thresholds, const py::handle& b
 // file or records.
 py::object evaluate(const py::handle& predictions, const py::handle& dataset, const eval::EvalOptions& options_in) {
   eval::EvalOptions o = options_in;
-  std::vector<py::handle> items;
-  if (is_path(predictions)) items.push_back(predictions);
-  else for (const py::handle& p : py::reinterpret_borrow<py::iterable>(predictions)) items.push_back(p);
-  const bool files = !items.empty() && std::all_of(items.begin(), items.end(), [](const py::handle& h) { return is_path(h); });
+  // Owned: an iterator (a generator of traces) lets go of each item as it advances.
+  std::vector<py::object> items;
+  if (is_path(predictions)) items.push_back(py::reinterpret_borrow<py::object>(predictions));
+  else for (const py::handle& p : py::reinterpret_borrow<py::iterable>(predictions)) items.push_back(py::reinterpret_borrow<py::object>(p));
+  const bool files = !items.empty() && std::all_of(items.begin(), items.end(), [](const py::object& h) { return is_path(h); });
   eval::EvalResult result;
   if (files && is_path(dataset)) {
-    for (const py::handle& p : items) o.predictions.push_back(to_path(p));
+    for (const py::object& p : items) o.predictions.push_back(to_path(p));
     o.dataset = to_path(dataset);
     py::gil_scoped_release release;
     result = eval::run_eval(o);
@@ -164,6 +175,7 @@ py::object evaluate(const py::handle& predictions, const py::handle& dataset, co
     std::vector<eval::Prediction> loaded;
     std::vector<Error> malformed;
     if (files) {
+      for (const py::object& p : items) o.predictions.push_back(to_path(p));  // --labels / --grasps pair with them
       for (std::size_t f = 0; f < items.size(); ++f) {
         const auto path = to_path(items[f]);
         eval::LoadedPredictions l = eval::read_predictions_file(path, o.method.empty() ? eval::method_from_path(path) : o.method);
@@ -176,7 +188,7 @@ py::object evaluate(const py::handle& predictions, const py::handle& dataset, co
     } else {
       py::object dumps = py::module_::import("json").attr("dumps");
       std::int64_t n = 0;
-      for (const py::handle& p : items) {
+      for (const py::object& p : items) {
         ++n;
         if (!py::isinstance<py::dict>(p)) raise_error(make_error("a prediction is a dict (a prediction line or an imdial.run trace)", "predictions[" + std::to_string(n - 1) + "]"));
         auto parsed = eval::parse_prediction(dumps(p, py::arg("allow_nan") = false).cast<std::string>(), "<predictions>", n);

@@ -4,6 +4,8 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl_bind.h>
 
+#include <set>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -352,8 +354,23 @@ void bind_records(py::module_& m) {
         py::arg("unique_ids") = ReadOptions{}.check_unique_ids,
         "Every record of an IM-Dial file (the CLI's reader). Bad lines raise imdial.Error naming the first; .errors lists all.");
   m.def("write", [](const py::handle& path, const std::vector<Record>& records) {
+    // Only what the reader takes back: each record through the reader's checks, ids unique.
+    std::vector<Error> errors;
+    std::set<std::string> ids;
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      const std::string where = "records[" + std::to_string(i) + "]";
+      if (auto back = parse_imdial_record(format_imdial_record(records[i])); !back) {
+        Error e = back.error();
+        e.field = where + (e.field.empty() ? "" : "." + e.field);
+        errors.push_back(std::move(e));
+      } else if (!ids.insert(records[i].id).second) {
+        errors.push_back(make_error("duplicate record id '" + records[i].id + "'", where + ".id"));
+      }
+    }
+    if (!errors.empty()) raise_errors(errors, "nothing written");
     ok_or_raise(write_imdial_file(to_path(path), records));
-  }, py::arg("path"), py::arg("records"), "Writes records as an IM-Dial file (canonical, atomic).");
+  }, py::arg("path"), py::arg("records"),
+        "Writes records as an IM-Dial file (canonical, atomic); records the reader would refuse are an error, nothing written.");
   m.def("loads", [](const std::string& line) { return parsed(parse_imdial_record(line), "record"); }, py::arg("line"),
         "One IM-Dial line -> Record.");
   m.def("dumps", &format_imdial_record, py::arg("record"), "Record -> its canonical IM-Dial line (no newline).");

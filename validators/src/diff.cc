@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
+#include <variant>
 
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
@@ -75,8 +76,33 @@ std::vector<FieldChange> diff_records(const Record& a, const Record& b) {
   d.value("target", std::to_string(a.target), std::to_string(b.target));
   auto quant = [](const Record& r) { return r.quant ? std::to_string(r.quant->bins) + " " + r.quant->mode : std::string("none"); };
   d.value("quant", quant(a), quant(b));
-  // The rest of the record (source, bins, cloud details), compared as its canonical line.
-  if (d.out.empty() && a != b) d.value("source", format_imdial_record(a), format_imdial_record(b));
+  // The rest, each on its own: the cloud's details, the regions' quantised view, the provenance.
+  auto cloud = [](const CloudRef& c) {
+    JsonWriter w;
+    w.begin_object().key("format").value(to_string(c.format));
+    if (c.intrinsics) write_intrinsics(w.key("intrinsics"), *c.intrinsics);
+    if (c.depth_scale) w.key("depth_scale").value(*c.depth_scale);
+    w.end_object();
+    return w.take();
+  };
+  if (a.cloud && b.cloud) d.value("cloud.format", cloud(*a.cloud), cloud(*b.cloud));
+  for (std::size_t i = 0; i < common; ++i) {
+    auto bins = [](const Region& g) {
+      return g.bins ? indices_json({(*g.bins)[0], (*g.bins)[1], (*g.bins)[2], (*g.bins)[3]}) : std::string("none");
+    };
+    d.value("regions[" + std::to_string(i) + "].bins", bins(a.regions[i]), bins(b.regions[i]));
+  }
+  auto source = [](const Record& r) {
+    JsonWriter w;
+    w.begin_object();
+    for (const auto& [k, v] : r.source) {
+      w.key(k);
+      std::visit([&](const auto& x) { w.value(x); }, v);
+    }
+    w.end_object();
+    return w.take();
+  };
+  d.value("source", source(a), source(b));
   return d.out;
 }
 

@@ -68,6 +68,8 @@ namespace {
 
 using Node = RecordFilter::Node;
 
+std::string category_pattern(std::string_view text);
+
 class Parser {
  public:
   Parser(std::string_view text, std::string_view option) : text_(text), option_(option) {}
@@ -169,6 +171,15 @@ class Parser {
   }
   std::shared_ptr<const Node> factor() {
     if (error_) return nullptr;
+    // Deep nesting would overflow the stack (here, and when the tree is evaluated or freed).
+    if (++depth_ > kMaxDepth) {
+      fail(peek().offset, "nested deeper than " + std::to_string(kMaxDepth) + " levels");
+      return nullptr;
+    }
+    struct Leave {
+      int& d;
+      ~Leave() { --d; }
+    } leave{depth_};
     if (keyword("not")) {
       next();
       auto n = std::make_shared<Node>();
@@ -187,6 +198,11 @@ class Parser {
   }
 
   std::shared_ptr<const Node> test() {
+    // A long and/or chain is a deep tree too (left-deep): bound the tests as well.
+    if (++tests_ > kMaxTests) {
+      fail(peek().offset, "more than " + std::to_string(kMaxTests) + " tests in one expression (use --ids FILE for long lists)");
+      return nullptr;
+    }
     const Token& f = next();
     if (f.kind != Token::kWord) {
       fail(f.offset, "expected a field (" + field_names() + "), got '" + f.text + "'");
@@ -253,7 +269,7 @@ class Parser {
         }
         break;
       case FieldInfo::kText:
-        if (n->field == Field::kCategory || n->field == Field::kTargetCategory) n->value = normalise_words(v.text);
+        if (n->field == Field::kCategory || n->field == Field::kTargetCategory) n->value = category_pattern(v.text);
         if (n->op == Op::kMatches) {
           try {
             n->regex = std::make_shared<const std::regex>(v.text, std::regex::ECMAScript | std::regex::icase);
@@ -273,12 +289,45 @@ class Parser {
     return out;
   }
 
+  static constexpr int kMaxDepth = 200;
+  static constexpr int kMaxTests = 1000;
+  int tests_ = 0;
+  int depth_ = 0;
   std::string_view text_;
   std::string_view option_;
   std::vector<Token> tokens_;
   std::size_t pos_ = 0;
   std::optional<Error> error_;
 };
+
+std::string lower(std::string_view s);
+
+// A category value as the categories are compared (normalise_words), its glob characters kept:
+// each run between them is normalised alone ("Coke_C*" -> "coke c*").
+std::string category_pattern(std::string_view text) {
+  std::string out, run;
+  auto flush = [&] {
+    // Keep the spaces at the run's ends that separate words from a glob ("coke *").
+    if (run.empty()) return;
+    const bool lead = std::isspace(static_cast<unsigned char>(run.front())) || run.front() == '_';
+    const bool trail = std::isspace(static_cast<unsigned char>(run.back())) || run.back() == '_';
+    const std::string n = normalise_words(run);
+    if (lead && !out.empty()) out += ' ';
+    out += n;
+    if (trail && !n.empty()) out += ' ';
+    run.clear();
+  };
+  for (char c : text) {
+    if (c == '*' || c == '?' || c == '[' || c == ']') {
+      flush();
+      out += c;
+    } else {
+      run += c;
+    }
+  }
+  flush();
+  return out;
+}
 
 std::string lower(std::string_view s) {
   std::string out(s);
@@ -430,7 +479,8 @@ Result<std::vector<std::vector<std::string>>> findings_by_record(const std::vect
 
 Result<std::vector<std::size_t>> select_records(const Selection& s, const std::vector<Record>& records,
                                                 const std::filesystem::path& dataset_file,
-                                                const std::filesystem::path& data_dir) {
+                                                const std::filesystem::path& data_dir,
+                                                const std::vector<std::vector<std::string>>* known_findings) {
   if (s.ids) {
     std::set<std::string> missing = *s.ids;
     for (const Record& r : records) missing.erase(r.id);
@@ -439,7 +489,9 @@ Result<std::vector<std::size_t>> select_records(const Selection& s, const std::v
                                                  (missing.size() > 1 ? " (and " + std::to_string(missing.size() - 1) + " more)" : ""));
   }
   std::vector<std::vector<std::string>> findings;
-  if (s.needs_findings()) {
+  if (s.needs_findings() && known_findings) {
+    findings = *known_findings;
+  } else if (s.needs_findings()) {
     auto f = findings_by_record(records, dataset_file, data_dir);
     if (!f) return f.error();
     findings = std::move(*f);

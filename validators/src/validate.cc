@@ -70,6 +70,12 @@ std::string list_indices(const std::vector<int>& v) {
   return s + "]";
 }
 
+// "record 'ID': MESSAGE" -> "MESSAGE" (a finding names its record already).
+std::string without_record_prefix(const std::string& message, const std::string& id) {
+  const std::string prefix = "record '" + id + "': ";
+  return message.rfind(prefix, 0) == 0 ? message.substr(prefix.size()) : message;
+}
+
 bool is_blank(const std::string& s) { return s.find_first_not_of(" \t\r\n") == std::string::npos; }
 
 bool contains(const std::vector<int>& v, int x) { return std::find(v.begin(), v.end(), x) != v.end(); }
@@ -310,7 +316,7 @@ void Checker::check_images() {
       // A Label Studio reference (ingested with --no-images) says so, in check_image_file's words.
       auto local = check_image_file(d_.file_of(i), r, o_.roots);
       add(R.image_missing, i, "image.file",
-          !local && is_labelstudio_reference(r.image.file) ? local.error().message.substr(local.error().message.find(": ") + 2)
+          !local && is_labelstudio_reference(r.image.file) ? without_record_prefix(local.error().message, r.id)
                                                            : path.string() + ": " + info.error().message);
       continue;
     }
@@ -509,8 +515,22 @@ Result<ValidationReport> validate_loaded(const Dataset& dataset, const ValidateO
   if (!options.selection.active()) return report;
   // The findings of the selected records, located as the findings are (file, line).
   const std::filesystem::path first = dataset.files.empty() ? std::filesystem::path() : dataset.files.front();
-  auto kept = select_records(options.selection, dataset.records, first, options.data_dir);
+  // A --where on findings asks about this run's findings (its options: --categories, --min-box, ...).
+  std::map<std::pair<std::uint32_t, std::int64_t>, std::size_t> position;
+  for (std::size_t i = 0; i < dataset.records.size(); ++i) position[{dataset.where[i].file, dataset.where[i].line}] = i;
+  std::map<std::string, std::uint32_t> file_index;
+  for (std::uint32_t f = 0; f < dataset.files.size(); ++f) file_index[dataset.files[f].string()] = f;
+  std::vector<std::vector<std::string>> found(dataset.records.size());
+  for (const Finding& f : report.findings) {
+    auto fi = file_index.find(f.file);
+    if (fi == file_index.end()) continue;
+    if (auto p = position.find({fi->second, f.line}); p != position.end()) found[p->second].emplace_back(f.rule->id);
+  }
+  auto kept = select_records(options.selection, dataset.records, first, options.data_dir, &found);
   if (!kept) return kept.error();
+  if (kept->empty())
+    return file_error(first.string(), "the selection (--where / --ids) keeps none of its " +
+                                          std::to_string(dataset.records.size()) + " records");
   std::set<std::pair<std::string, std::int64_t>> places;
   for (std::size_t i : *kept) places.emplace(dataset.file_of(i).string(), dataset.where[i].line);
   std::vector<Finding> findings;

@@ -33,6 +33,7 @@ def test_validate_lists_the_findings_of_imdial_validate(sample, tmp_path):
     assert imdial.validate(records, dataset=f) == expected  # in memory: the same rules, lines, files
     assert imdial.validate(records, dataset=f, only=["names-category"]) == [x for x in expected if x["rule"] == "names-category"]
     assert imdial.validate(sample["dataset"]) == []
+    assert imdial.validate([str(f), sample["dataset"]]) == imdial.validate((f, sample["dataset"]))  # several files
     with pytest.raises(imdial.Error, match="unknown rule"):
         imdial.validate(f, only=["names-categry"])
 
@@ -111,5 +112,7 @@ def test_evaluate_gives_the_dict_of_imdial_eval_json(sample):
     got = imdial.evaluate(dicts, imdial.read(sample["eval_set"]), by=["split"])
     assert {k: v for k, v in got.items() if k not in ("dataset", "files")} == \
            {k: v for k, v in expected.items() if k not in ("dataset", "files")}
+    # A generator of traces (each item let go as the iterator advances) is read safely.
+    assert imdial.evaluate((d for d in dicts), imdial.read(sample["eval_set"]), by=["split"]) == got
     with pytest.raises(imdial.Error, match="no-such-id"):
         imdial.evaluate([dict(dicts[0], id="no-such-id")], sample["eval_set"])

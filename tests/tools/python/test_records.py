@@ -22,6 +22,17 @@ def test_read_then_write_gives_the_file_back_byte_for_byte(sample, tmp_path):
     assert imdial.Record.from_dict(records[0].to_dict()) == records[0]
 
 
+def test_write_refuses_records_the_reader_would_refuse(sample, tmp_path):
+    records = imdial.read(sample["dataset"])
+    records[1].target = 9
+    records[2].id = records[0].id
+    with pytest.raises(imdial.Error) as e:
+        imdial.write(tmp_path / "bad.imdial.jsonl", records)
+    assert e.value.field == "records[1].target"
+    assert len(e.value.errors) == 2 and "records[2].id: duplicate record id" in e.value.errors[1]
+    assert not (tmp_path / "bad.imdial.jsonl").exists()
+
+
 def test_record_fields_are_typed_and_their_lists_are_live(sample):
     r = imdial.read(sample["dataset"])[0]
     assert isinstance(r.regions[0].box, imdial.Box)

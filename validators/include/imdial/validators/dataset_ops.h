@@ -1,7 +1,8 @@
 // Dataset operations curators run between annotation rounds (validators/README.md "Merging and
 // filtering"): `imdial merge` (several IM-Dial files into one) and `imdial filter` (the records a
 // --where / --ids selection keeps). Both write the records' image and cloud paths for the output's
-// folder, validate what they write, and write it atomically, or nothing.
+// folder and write atomically, or nothing; merge validates what it writes (filter writes records
+// of one file as they were).
 #pragma once
 
 #include <cstdint>

@@ -1,6 +1,6 @@
 // `imdial diff A B`: what changed between two versions of a dataset, record by record (matched by
 // id): added, removed, and for each changed record every field that differs, with a box's move in
-// pixels and a text's before and after (validators/README.md "imdial diff").
+// pixels and a text's before and after (validators/README.md "`imdial diff`").
 #pragma once
 
 #include <filesystem>

@@ -70,9 +70,12 @@ Result<std::vector<std::vector<std::string>>> findings_by_record(const std::vect
                                                                  const std::filesystem::path& data_dir);
 
 // The positions of `records` the selection keeps, in order; the ids of --ids that no record has are
-// an error naming the first (and how many). Findings are computed when the filter needs them.
+// an error naming the first (and how many). Findings are computed when the filter needs them (as
+// `imdial validate` without options would), unless `findings` (by position) are given: validate
+// passes those of its own run, with its options.
 Result<std::vector<std::size_t>> select_records(const Selection& selection, const std::vector<Record>& records,
                                                 const std::filesystem::path& dataset_file,
-                                                const std::filesystem::path& data_dir);
+                                                const std::filesystem::path& data_dir,
+                                                const std::vector<std::vector<std::string>>* findings = nullptr);
 
 }  // namespace imdial::validators
