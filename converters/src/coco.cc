@@ -19,14 +19,6 @@
 namespace imdial::converters {
 namespace {
 
-// The category of regions without one (COCO needs a category on every annotation): id 0, marked,
-// so that reading it back gives the empty category again.
-constexpr std::string_view kNoCategory = "unlabelled";
-
-std::string rebased(const std::filesystem::path& from_file, const std::filesystem::path& to_file, const std::string& path) {
-  return rebase_path(from_file, to_file, path);
-}
-
 std::string image_identity(const Record& r, const std::filesystem::path& input) {
   if (!r.image.sha256.empty()) return "sha256:" + r.image.sha256;
   return "file:" + resolve_relative(std::filesystem::absolute(input.empty() ? "x" : input), r.image.file).lexically_normal().string();
@@ -87,14 +79,14 @@ Status write_coco(std::ostream& out, const std::vector<Record>& records, const F
     Image& im = images[i];
     const std::int64_t image_id = static_cast<std::int64_t>(i) + 1;
     w.begin_object().key("id").value(image_id);
-    w.key("file_name").value(rebased(ctx.input_path, ctx.output_path, im.first->image.file));
+    w.key("file_name").value(rebase_path(ctx.input_path, ctx.output_path, im.first->image.file));
     w.key("width").value(im.first->image.width).key("height").value(im.first->image.height);
     w.key("imdial").begin_object();
     if (!im.first->image.sha256.empty()) w.key("sha256").value(im.first->image.sha256);
     w.key("dialogues").begin_array();
     for (const auto& [r, position] : im.records) {
       Record copy = *r;
-      if (copy.cloud) copy.cloud->file = rebased(ctx.input_path, ctx.output_path, copy.cloud->file);
+      if (copy.cloud) copy.cloud->file = rebase_path(ctx.input_path, ctx.output_path, copy.cloud->file);
       // The record's own line, minus what COCO holds (image, regions) and the bins.
       const std::string line = format_imdial_record(copy);
       simdjson::dom::object o;
@@ -266,7 +258,7 @@ void read_dialogues(const CocoFile& coco, std::string_view file, const FormatCon
         fail("annotations", "missing (the ids of the dialogue's regions)");
         continue;
       }
-      w.key("image").begin_object().key("file").value(rebased(ctx.input_path, ctx.output_path, im.file_name));
+      w.key("image").begin_object().key("file").value(rebase_path(ctx.input_path, ctx.output_path, im.file_name));
       w.key("width").value(im.width).key("height").value(im.height);
       if (!im.sha256.empty()) w.key("sha256").value(im.sha256);
       w.end_object();
@@ -294,7 +286,7 @@ void read_dialogues(const CocoFile& coco, std::string_view file, const FormatCon
         fail(rec.error().field, rec.error().message);
         continue;
       }
-      if (rec->cloud) rec->cloud->file = rebased(ctx.input_path, ctx.output_path, rec->cloud->file);
+      if (rec->cloud) rec->cloud->file = rebase_path(ctx.input_path, ctx.output_path, rec->cloud->file);
       if (auto [at, added] = id_at.emplace(rec->id, path); !added) {
         fail("id", "dialogue id '" + rec->id + "' is also " + at->second);
         continue;
@@ -395,8 +387,7 @@ void add_boxes_to_dataset(const CocoFile& coco, std::string_view file, const For
   if (unmatched) stats.warnings.push_back(std::to_string(unmatched) + " COCO images match no record of " + ctx.dataset.string());
   stats.warnings.push_back(std::to_string(added) + " boxes added to the records' regions (COCO scores are not kept)");
   for (Record& r : d.records) {
-    r.image.file = rebased(ctx.dataset, ctx.output_path, r.image.file);
-    if (r.cloud) r.cloud->file = rebased(ctx.dataset, ctx.output_path, r.cloud->file);
+    rebase_record_paths(r, ctx.dataset, ctx.output_path);
     if (r.quant) add_quantized_view(r, Quantizer{r.quant->bins, parse_quant_mode(r.quant->mode).value()});
   }
   out.records = std::move(d.records);

@@ -17,7 +17,6 @@
 namespace imdial::converters {
 namespace {
 
-constexpr std::string_view kNoCategory = "unlabelled";  // the class of regions without a category
 
 std::string yolo_number(double v) {
   char buf[32];

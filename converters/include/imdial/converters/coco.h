@@ -11,6 +11,10 @@
 
 namespace imdial::converters {
 
+// The category (COCO) and class (YOLO) of regions without one: both formats need one on every box.
+// COCO marks it, so that reading it back gives the empty category again.
+inline constexpr std::string_view kNoCategory = "unlabelled";
+
 // IM-Dial -> one COCO file: images (file names relative to the output, sizes, and each image's
 // dialogues under "imdial"), one annotation per distinct region of an image, categories by name.
 Status write_coco(std::ostream& out, const std::vector<Record>& records, const FormatContext& context, ConvertStats& stats);
