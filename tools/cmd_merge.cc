@@ -13,22 +13,28 @@ namespace imdial::tools {
 
 int run_merge(int argc, char** argv) {
   validators::MergeOptions opt;
-  std::string on_duplicate;
+  std::string on_duplicate, order;
   CommandApp app("merge",
-                 "Merge IM-Dial files into one, in the order given: duplicate ids are an error unless "
+                 "Merge IM-Dial files into one, in the order given (or --order id): duplicate ids are an error unless "
                  "--on-duplicate says how to resolve them; regions of one object drawn differently on one "
                  "image are reported; image and cloud paths are rewritten for the output's folder; the "
                  "output is validated before it is written. Exit 1 when it has error findings (nothing written).");
   app.add_option("datasets", opt.inputs, "IM-Dial files")->required();
   app.add_option("-o,--output", opt.output, "the merged IM-Dial file (written atomically)")->required();
   app.add_option("--on-duplicate", on_duplicate,
-                 "a repeated id: error (default), keep-first, keep-last or rename (ID-2, ID-3, ...)");
+                 "a repeated id: error, keep-first, keep-last or rename (ID-2, ID-3, ...) (default " +
+                     std::string(validators::to_string(opt.on_duplicate)) + ")");
+  app.add_option("--order", order,
+                 "the output's order: inputs (each file's records in turn) or id (natural order: ls-9 before "
+                 "ls-10, so a dataset's split files merge back into its order) (default " +
+                     std::string(validators::to_string(opt.order)) + ")");
   app.add_flag("--requantize", opt.requantize, "files quantised differently: quantise all as the first file");
   add_option_with_default(app, "--conflict-iou", opt.conflict_iou,
                           "report two boxes of one category on one image overlapping at least this much (default {})");
   if (int rc = parse(app, argc, argv); rc >= 0) return rc;
   if (int rc = parse_if_given(app, "--on-duplicate", on_duplicate, validators::parse_on_duplicate, opt.on_duplicate); rc >= 0)
     return rc;
+  if (int rc = parse_if_given(app, "--order", order, validators::parse_merge_order, opt.order); rc >= 0) return rc;
   opt.data_dir = data_dir();
   auto report = validators::merge_datasets(opt);
   if (!report) return report_error(report.error());

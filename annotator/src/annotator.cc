@@ -10,6 +10,8 @@
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
+#include "imdial/formats/labelstudio_reference.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/quantize.h"
 #include "imdial/validators/validate.h"
 #include "store.h"
@@ -267,6 +269,12 @@ Result<std::unique_ptr<Store>> Store::open(const fs::path& dataset, const fs::pa
   LoadedDataset loaded = read_imdial_file(dataset);
   // Saving rewrites the whole file, so a line that does not parse would be lost: refuse.
   if (!loaded.ok()) return loaded.errors.front();
+  // A dataset ingested with --no-images holds Label Studio references: without --image-root none of
+  // its images can be shown, so say so at the start, as export does, not record by record.
+  for (std::size_t i = 0; i < loaded.records.size(); ++i)
+    if (is_labelstudio_reference(loaded.records[i].image.file))
+      if (auto found = check_image_file(dataset, loaded.records[i], roots); !found)
+        return at_line(found.error(), dataset.string(), loaded.lines[i]);
   auto lex = validators::load_lexicon(data_dir);
   if (!lex) return lex.error();
   s.lexicon = std::move(*lex);

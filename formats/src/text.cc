@@ -46,6 +46,34 @@ double snap_micro(double v) {
   return std::abs(v - snapped) <= 1e-9 ? snapped : v;
 }
 
+bool natural_less(std::string_view a, std::string_view b) {
+  auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  int zeros_tie = 0;  // fewer leading zeros first, when everything else is equal
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (digit(a[i]) && digit(b[j])) {
+      std::size_t ie = i, je = j;
+      while (ie < a.size() && digit(a[ie])) ++ie;
+      while (je < b.size() && digit(b[je])) ++je;
+      std::size_t ia = i, jb = j;  // past the leading zeros
+      while (ia + 1 < ie && a[ia] == '0') ++ia;
+      while (jb + 1 < je && b[jb] == '0') ++jb;
+      const std::string_view na = a.substr(ia, ie - ia), nb = b.substr(jb, je - jb);
+      if (na.size() != nb.size()) return na.size() < nb.size();
+      if (na != nb) return na < nb;
+      if (zeros_tie == 0 && ie - i != je - j) zeros_tie = ie - i < je - j ? -1 : 1;
+      i = ie;
+      j = je;
+      continue;
+    }
+    if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
+    ++i;
+    ++j;
+  }
+  if (a.size() - i != b.size() - j) return a.size() - i < b.size() - j;
+  return zeros_tie < 0;
+}
+
 std::string plural(std::size_t n, std::string_view one, std::string_view many) {
   std::string out = std::to_string(n) + ' ';
   if (n == 1) out += one;

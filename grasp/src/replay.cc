@@ -402,10 +402,8 @@ Result<BenchReport> run_replay_bench(const BenchOptions& opt) {
   for (const auto& de : std::filesystem::directory_iterator(opt.dir, ec))
     if (de.path().extension() == ".pcd") files.push_back(de.path());
   // natural order: learn3 before learn12
-  std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) {
-    const auto sa = a.filename().string(), sb = b.filename().string();
-    return sa.size() != sb.size() ? sa.size() < sb.size() : sa < sb;
-  });
+  std::sort(files.begin(), files.end(),
+            [](const auto& a, const auto& b) { return natural_less(a.filename().string(), b.filename().string()); });
   if (!opt.scenes.empty()) {  // a named set: each name once, each a .pcd of the folder
     std::vector<std::filesystem::path> chosen;
     for (const std::string& name : opt.scenes) {

@@ -403,6 +403,32 @@ TEST(AnnotateCommand, RefusesANetworkHostWithoutATokenInOneLine) {
   EXPECT_EQ(imdial::testing::lines_of(r.err).size(), 1u) << r.err;
 }
 
+// A dataset ingested with --no-images holds Label Studio references (converters/LABELSTUDIO.md):
+// without --image-root the annotator refuses at the start in one line naming the record and the
+// fix; with it the references resolve under the root (the upload prefix stripped) and open editable.
+TEST(AnnotateCommand, LabelStudioReferencesNeedTheImageRoot) {
+  Fixture f(2);
+  for (auto& r : f.records) r.image.file = "/data/upload/3/1f2e3d4c-" + fs::path(r.image.file).filename().string();
+  ASSERT_TRUE(write_imdial_file(f.dataset, f.records).ok());
+  auto refused = AnnotatorServer::create(f.options);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().str(), f.dataset.string() + ":1: image.file: record 'd0': image '/data/upload/3/1f2e3d4c-s0.png' is a "
+                                   "Label Studio reference, not a local file (ingested with --no-images): give --image-root "
+                                   "DIR, the folder holding them");
+  auto r = imdial::testing::run_imdial({"annotate", f.dataset.string(), "--images", (f.dir / "images").string(), "--port", "0"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "imdial: " + refused.error().str() + "\n");
+  f.options.roots.images = f.dir / "images";
+  Running run(f.options);
+  ASSERT_TRUE(run.ok()) << run.error();
+  auto c = run.client();
+  EXPECT_TRUE(open_record(c, 1).editable);
+  auto img = c.Get("/img/s1.png");
+  ASSERT_TRUE(img);
+  EXPECT_EQ(img->status, 200);
+  EXPECT_EQ(img->body, "\x89PNG fake 1");
+}
+
 TEST(AnnotateCommand, NamesTheBadLineOfTheDataset) {
   Fixture f(1);
   imdial::testing::spit(f.dataset, "{\"id\": 1}\n");

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 namespace imdial {
 namespace {
 
@@ -59,6 +63,25 @@ TEST(SplitFourNumbers, EveryFieldExactlyOneNumber) {
   ASSERT_TRUE(b.ok());
   EXPECT_EQ(*b, (Box{10, 20, 30, 40}));
   EXPECT_EQ(box_from_text("1,2,3").error().message, "'1,2,3' is not a box x1,y1,x2,y2");
+}
+
+TEST(NaturalLess, DigitRunsAsNumbers) {
+  EXPECT_TRUE(natural_less("learn3", "learn12"));
+  EXPECT_FALSE(natural_less("learn12", "learn3"));
+  EXPECT_TRUE(natural_less("ls-9", "ls-10"));
+  EXPECT_TRUE(natural_less("ls-10", "ls-10-2"));  // a renamed duplicate after its original
+  EXPECT_TRUE(natural_less("ls-10-2", "ls-11"));
+  EXPECT_TRUE(natural_less("7", "07"));  // equal numbers: fewer leading zeros first
+  EXPECT_FALSE(natural_less("07", "7"));
+  EXPECT_TRUE(natural_less("a007b", "a8"));
+  EXPECT_TRUE(natural_less("a", "b"));
+  EXPECT_TRUE(natural_less("a", "a1"));
+  EXPECT_FALSE(natural_less("x", "x"));
+  EXPECT_TRUE(natural_less("99999999999999999999998", "99999999999999999999999"));  // no overflow
+  // A strict weak order: sorting a shuffled set gives one order.
+  std::vector<std::string> v = {"ls-10", "ls-9", "a", "ls-010", "ls-1", "b2", "b10", "ls-10-2", ""};
+  std::sort(v.begin(), v.end(), [](const std::string& x, const std::string& y) { return natural_less(x, y); });
+  EXPECT_EQ(v, (std::vector<std::string>{"", "a", "b2", "b10", "ls-1", "ls-9", "ls-10", "ls-010", "ls-10-2"}));
 }
 
 TEST(BoxFromText, CoordinatesMustBeFinite) {

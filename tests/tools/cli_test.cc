@@ -1,6 +1,7 @@
 // End-to-end: the real binary, its stdout, stderr and exit codes.
 #include <gtest/gtest.h>
 
+#include "imdial/formats/imdial_io.h"
 #include "support/test_support.h"
 
 namespace imdial {
@@ -205,6 +206,64 @@ TEST(Cli, QuantizeADatasetAddsTheViewAndDequantizeAppliesIt) {
   const std::string d_path = "imdial: " + (dir / "d.jsonl").string();
   EXPECT_EQ(again.err, d_path + ":1" + msg + d_path + ":2" + msg + d_path + ":3" + msg);
   EXPECT_FALSE(std::filesystem::exists(dir / "e.jsonl"));
+}
+
+// A dataset ingested with --no-images (the sample's export: Label Studio local-files references):
+// every command that needs pixels says in one line that the image (or cloud) is not local and how
+// to point at it, and works once pointed.
+TEST(NoImages, CommandsThatNeedPixelsSayTheImageIsNotLocalAndHowToPointAtIt) {
+  namespace fs = std::filesystem;
+  testing::TempDir dir;
+  const fs::path sample = fs::path(IMDIAL_SOURCE_DIR) / "data" / "sample";
+  const std::string d = (dir / "d.imdial.jsonl").string();
+  auto in = run_imdial({"ingest", "labelstudio", (sample / "labelstudio-export.json").string(), "--no-images", "-o", d});
+  ASSERT_EQ(in.exit_code, 0) << in.err;
+  const std::string image = "'/data/local-files/?d=imdial-sample/images/learn0.png' is a Label Studio reference, not a local file";
+  const std::string first = d + ":1: image.file: record 'ls-40': image " + image + " (ingested with --no-images): give --image-root DIR, the folder holding them";
+  const std::string images = (sample / "images").string();
+
+  // validate --images: a finding per record (exit 1); clean under --image-root.
+  auto v = run_imdial({"validate", d, "--images"});
+  EXPECT_EQ(v.exit_code, 1);
+  EXPECT_EQ(testing::lines_of(v.out).at(0).rfind(d + ":1: error [image-missing] record 'ls-40' image.file: image " + image +
+                                                     " (ingested with --no-images): give --image-root DIR, the folder holding them (fix: ",
+                                                 0),
+            0u)
+      << v.out;
+  auto vr = run_imdial({"validate", d, "--images", "--image-root", images});
+  EXPECT_EQ(vr.exit_code, 0) << vr.out;
+
+  // export: one line, exit 2, nothing written; under --image-root the files.
+  auto e = run_imdial({"export", "all", d, "-o", (dir / "train").string()});
+  EXPECT_EQ(e.exit_code, 2);
+  EXPECT_EQ(e.err, "imdial: " + first + "\n");
+  EXPECT_FALSE(fs::exists(dir / "train"));
+  EXPECT_EQ(run_imdial({"export", "all", d, "-o", (dir / "train").string(), "--image-root", images}).exit_code, 0);
+
+  // replay --viz draws the cloud's colours: its clouds are references too, said per episode.
+  std::string episodes;
+  for (const Record& r : read_imdial_file(d).records)
+    episodes += "{\"id\":\"" + r.id + "\",\"box\":[" + to_string(r.regions.at(r.target).box) + "]}\n";
+  testing::spit(dir / "t.jsonl", episodes);
+  const std::string t = (dir / "t.jsonl").string();
+  auto rp = run_imdial({"replay", t, "--dataset", d, "-o", (dir / "g.jsonl").string(), "--viz", (dir / "viz").string()});
+  EXPECT_EQ(rp.exit_code, 1);
+  EXPECT_EQ(testing::lines_of(rp.err).at(1),
+            "imdial: " + t + ":1: id: record 'ls-40': cloud '/data/local-files/?d=imdial-sample/scenes/learn0.pcd' is a Label Studio "
+            "reference, not a local file (ingested with --no-images): give --cloud-root DIR, the folder holding them")
+      << rp.err;
+  EXPECT_FALSE(fs::exists(dir / "viz"));
+  auto rr = run_imdial({"replay", t, "--dataset", d, "-o", (dir / "g.jsonl").string(), "--viz", (dir / "viz").string(),
+                        "--cloud-root", (sample / "scenes").string()});
+  EXPECT_EQ(rr.exit_code, 0) << rr.err;
+  EXPECT_TRUE(fs::is_regular_file(dir / "viz" / "ls-40.png"));
+
+  // annotate: refused at the start, in the same line.
+  if (IMDIAL_TEST_WITH_ANNOTATOR) {
+    auto a = run_imdial({"annotate", d, "--images", images, "--port", "0"});
+    EXPECT_EQ(a.exit_code, 2);
+    EXPECT_EQ(a.err, "imdial: " + first + "\n");
+  }
 }
 
 }  // namespace

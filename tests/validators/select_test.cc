@@ -4,8 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <set>
+
 #include "fixtures.h"
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/quantize.h"
 #include "imdial/validators/dataset_ops.h"
 #include "support/test_support.h"
@@ -124,6 +128,66 @@ TEST_F(DatasetOps, FilterIntoSplitsAndMergeBackGivesTheFile) {
   auto m = run_imdial(merge);
   ASSERT_EQ(m.exit_code, 0) << m.err;
   EXPECT_EQ(imdial::testing::slurp(tmp_ / "merged.imdial.jsonl"), imdial::testing::slurp(all));
+}
+
+// The real sample: ingested, split (its splits interleave in the export's task order), merged back
+// with --order id into the sample with its splits; filtered into its splits again, each part is the
+// split's own file byte for byte, and the parts merge back into that file byte for byte.
+TEST_F(DatasetOps, TheSampleFilteredIntoItsSplitsMergesBackInOrder) {
+  const fs::path sample = fs::path(IMDIAL_SOURCE_DIR) / "data" / "sample";
+  const fs::path ingested = tmp_ / "sample.imdial.jsonl";
+  auto in = run_imdial({"ingest", "labelstudio", (sample / "labelstudio-export.json").string(), "--images",
+                        (sample / "images").string(), "--clouds", (sample / "scenes").string(), "-o", ingested.string()});
+  ASSERT_EQ(in.exit_code, 0) << in.err;
+  const fs::path splits = tmp_ / "splits";
+  auto sp = run_imdial({"split", ingested.string(), "-o", splits.string(), "--seed", "7", "--val", "0.2"});
+  ASSERT_EQ(sp.exit_code, 0) << sp.err;
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(splits))
+    if (e.path().extension() == ".jsonl") names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  ASSERT_GE(names.size(), 2u);
+  const fs::path all = splits / "all.imdial.jsonl";
+  std::vector<std::string> merge = {"merge", "--order", "id", "-o", all.string()};
+  for (const auto& n : names) merge.push_back((splits / n).string());
+  auto m = run_imdial(merge);
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  // The ingest's records in the ingest's order, each with its split.
+  LoadedDataset before = read_imdial_file(ingested), after = read_imdial_file(all);
+  ASSERT_EQ(after.records.size(), before.records.size());
+  std::set<Split> seen;
+  bool interleaved = false;
+  for (std::size_t i = 0; i < before.records.size(); ++i) {
+    Record r = after.records[i];
+    seen.insert(r.split);
+    if (i > 0 && r.split != after.records[i - 1].split && seen.count(r.split)) interleaved = true;
+    r.split = before.records[i].split;
+    rebase_record_paths(r, all, ingested);
+    EXPECT_EQ(r, before.records[i]) << i;
+  }
+  EXPECT_TRUE(interleaved) << "the sample's splits should interleave, or this tests nothing";
+  // Filtered into its splits beside the split files: the same bytes.
+  std::vector<std::string> back = {"merge", "--order", "id", "-o", (splits / "back.imdial.jsonl").string()};
+  for (const auto& n : names) {
+    const std::string split = n.substr(0, n.find('.'));
+    const fs::path part = splits / ("again-" + n);
+    auto f = run_imdial({"filter", all.string(), "-o", part.string(), "--where", "split == " + split});
+    ASSERT_EQ(f.exit_code, 0) << f.err;
+    EXPECT_EQ(imdial::testing::slurp(part), imdial::testing::slurp(splits / n)) << n;
+    back.push_back(part.string());
+  }
+  auto b = run_imdial(back);
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_EQ(imdial::testing::slurp(splits / "back.imdial.jsonl"), imdial::testing::slurp(all));
+  // In the inputs' order (the default) the merge is the parts one after the other.
+  auto cat = run_imdial({"merge", (splits / names[0]).string(), (splits / names[1]).string(), "-o", (splits / "cat.imdial.jsonl").string()});
+  ASSERT_EQ(cat.exit_code, 0) << cat.err;
+  EXPECT_EQ(imdial::testing::slurp(splits / "cat.imdial.jsonl"),
+            imdial::testing::slurp(splits / names[0]) + imdial::testing::slurp(splits / names[1]));
+  auto bad = run_imdial({"merge", "--order", "task", (splits / names[0]).string(), "-o", (tmp_ / "x.jsonl").string()});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.err, "imdial: --order: unknown order 'task' (inputs or id)\n");
+  EXPECT_FALSE(fs::exists(tmp_ / "x.jsonl"));
 }
 
 TEST_F(DatasetOps, MergeResolvesDuplicatesOnlyWhenTold) {
@@ -251,7 +315,7 @@ TEST_F(DatasetOps, EvalScoresTheSelectionAndIgnoresTheOthersPredictions) {
   imdial::testing::spit(tmp_ / "q.jsonl", preds + "{\"id\":\"zz\",\"method\":\"m\",\"box\":[1,1,2,2]}\n");
   auto q = run_imdial({"eval", (tmp_ / "q.jsonl").string(), "--dataset", all.string(), "--where", "split == val"});
   EXPECT_EQ(q.exit_code, 2);
-  EXPECT_NE(q.err.find("'zz' is not a record of the dataset"), std::string::npos) << q.err;
+  EXPECT_EQ(q.err, "imdial: " + (tmp_ / "q.jsonl").string() + ":7: id: 'zz' is not a record of the dataset\n");
 }
 
 TEST_F(DatasetOps, DiffSaysWhatChangedRecordByRecord) {

@@ -12,6 +12,7 @@
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/media_paths.h"
 #include "imdial/formats/quantize.h"
+#include "imdial/formats/text.h"
 #include "imdial/validators/dataset.h"
 #include "imdial/validators/validate.h"
 
@@ -59,6 +60,14 @@ std::string_view to_string(OnDuplicate p) {
   }
   return "error";
 }
+
+Result<MergeOrder> parse_merge_order(std::string_view t) {
+  if (t == "inputs") return MergeOrder::kInputs;
+  if (t == "id") return MergeOrder::kId;
+  return make_error("unknown order '" + std::string(t) + "' (inputs or id)", "--order");
+}
+
+std::string_view to_string(MergeOrder o) { return o == MergeOrder::kId ? "id" : "inputs"; }
 
 Status MergeOptions::check() const {
   if (inputs.empty()) return make_error("no dataset files given", "DATASET");
@@ -137,10 +146,15 @@ Result<MergeReport> merge_datasets(const MergeOptions& o) {
       }
     }
   }
+  std::vector<Item*> order;
+  for (Item& it : items)
+    if (!it.dropped) order.push_back(&it);
+  if (o.order == MergeOrder::kId)  // ids are unique by now: a total order
+    std::sort(order.begin(), order.end(), [](const Item* a, const Item* b) { return natural_less(a->record.id, b->record.id); });
   std::vector<Record> out;
   std::vector<const Item*> kept;
-  for (Item& it : items) {
-    if (it.dropped) continue;
+  for (Item* p : order) {
+    Item& it = *p;
     if (o.requantize && it.record.quant && quant)
       add_quantized_view(it.record, Quantizer{quant->first.bins, parse_quant_mode(quant->first.mode).value()});
     kept.push_back(&it);

@@ -43,6 +43,10 @@ std::vector<std::string> plural_forms(std::string_view word);
 // guesses ("boxe") are harmless where they only have to not be other words.
 std::vector<std::string> singular_forms(std::string_view word);
 
+// Natural order: runs of digits compare as numbers (learn3 < learn12, ls-9 < ls-10; leading zeros
+// only break ties: 7 < 07), everything else byte by byte; a strict weak order.
+bool natural_less(std::string_view a, std::string_view b);
+
 // "1 task", "2 tasks", "0 tasks": a count with its noun (`many` when not the noun + "s").
 std::string plural(std::size_t n, std::string_view one, std::string_view many = {});
 

@@ -21,10 +21,18 @@ enum class OnDuplicate { kError, kKeepFirst, kKeepLast, kRename };
 Result<OnDuplicate> parse_on_duplicate(std::string_view text);  // error | keep-first | keep-last | rename
 std::string_view to_string(OnDuplicate policy);
 
+// The merged file's order: the inputs' (the first file's records, then the second's, ...) or the
+// records' ids in natural order (ls-9 before ls-10: the task order of a Label Studio ingest, so
+// the split files of one dataset merge back into its order). Duplicates are resolved first.
+enum class MergeOrder { kInputs, kId };
+Result<MergeOrder> parse_merge_order(std::string_view text);  // inputs | id
+std::string_view to_string(MergeOrder order);
+
 struct MergeOptions {
   std::vector<std::filesystem::path> inputs;  // in this order
   std::filesystem::path output;
   OnDuplicate on_duplicate = OnDuplicate::kError;
+  MergeOrder order = MergeOrder::kInputs;
   // Files whose quantised views (quant: bins and mode) differ are an error; with requantize every
   // record that has one gets it again with the first file's settings.
   bool requantize = false;
