@@ -261,11 +261,11 @@ def eval_cli(out):
 
 
 def labelstudio_cli(out):
-    """tests/converters/labelstudio_test.cc (LabelStudioCli.MalformedExportExitsTwoWithOneLine)."""
+    """tests/converters/labelstudio_tasks_test.cc (LabelStudioCli.MalformedExportExitsTwoWithOneLine)."""
     put(os.path.join(out, "labelstudio", "bad.json"), '[{"id": 1, "data": {"image": "a.png"} "annotations": []}]')
 
 
-# tests/converters/labelstudio_test.cc's helpers: a single-task export around `results`, a box.
+# tests/converters/labelstudio_fixtures.h's helpers: a single-task export around `results`, a box.
 GEOM = '"x":10,"y":10,"width":20,"height":20'
 UTT = '{"id":"u","type":"textarea","from_name":"utterance","to_name":"scene","value":{"text":["hi"]}}'
 SIZE = '"original_width":640,"original_height":480,"image_rotation":0'
@@ -282,7 +282,7 @@ def rect(rid, label, geometry, extra=SIZE):
 
 
 def labelstudio_bad_cases():
-    """labelstudio_test.cc bad_cases(): name -> export text (LabelStudioBadInput.*)."""
+    """labelstudio_reading_test.cc bad_cases(): name -> export text (LabelStudioBadInput.*)."""
     target = rect("t", "R0_target", GEOM)
     one = task_with(target + "," + UTT)
     return {

@@ -17,7 +17,6 @@
 namespace imdial::converters {
 namespace {
 
-
 std::string yolo_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6f", v);

@@ -2,7 +2,7 @@
 // written by hand: one test per rule of converters/LABELSTUDIO.md that assembly decides (the
 // conformance rows about labels, coordinates, sizes, texts, regions, rounds, categories, links and
 // the split, and the "Assembling one dialogue" steps). The end-to-end cases are in
-// labelstudio_test.cc.
+// labelstudio_test.cc and labelstudio_reading_test.cc.
 #include "../../converters/src/labelstudio_assemble.h"
 
 #include <gtest/gtest.h>

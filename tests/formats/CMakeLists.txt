@@ -13,5 +13,6 @@ imdial_test(test_formats
   chart_test.cc
   drawing_test.cc
   union_find_test.cc
+  category_list_test.cc
 )
 target_link_libraries(test_formats PRIVATE imdial_formats)

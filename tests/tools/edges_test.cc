@@ -257,7 +257,7 @@ TEST(OptionVocabulary, SizesInEitherCaseAndNoIgnoredOptions) {
 
 // One task, two rectangles: a good one and one at x = 5000 % (a box at 32,000 px); and a
 // rectangle made through the API, without original_width/height. (A size of 0 is the reader's
-// error, which stops the listing: labelstudio_test.cc.)
+// error, which stops the listing: tests/data/bad/labelstudio-boxes-impossible.)
 const char* kBoxesExport = R"([{"id": 7, "data": {"image": "/data/upload/1/a.png"}, "annotations": [{"id": 70, "result": [
  {"id": "good", "type": "rectanglelabels", "from_name": "box", "to_name": "img", "original_width": 640,
   "original_height": 480, "value": {"x": 10, "y": 10, "width": 20, "height": 20, "rotation": 0, "rectanglelabels": ["cup"]}},

@@ -1,0 +1,28 @@
+// formats/category_list.h: the list --categories reads (names, synonyms, plurals) and its errors.
+#include "imdial/formats/category_list.h"
+
+#include <gtest/gtest.h>
+
+namespace imdial {
+namespace {
+
+TEST(CategoryList, NamesSynonymsPluralsAndItsErrors) {
+  auto list = CategoryList::parse("# comment\ncoke can: can of coke, Coca-Cola can\nmug\nglass: tumbler  # drinking glass\n", "c.txt");
+  ASSERT_TRUE(list.ok()) << list.error().str();
+  EXPECT_EQ(list->names(), (std::vector<std::string>{"coke can", "mug", "glass"}));
+  EXPECT_EQ(list->canonical("Coke_Cans"), "coke can");
+  EXPECT_EQ(list->canonical("cans of coke"), std::nullopt);  // only the last word's plural
+  EXPECT_EQ(list->canonical("coca cola can"), "coke can");
+  EXPECT_EQ(list->canonical("MUGS"), "mug");
+  EXPECT_EQ(list->canonical("glasses"), "glass");
+  EXPECT_EQ(list->canonical("tumblers"), "glass");
+  EXPECT_EQ(list->canonical("cup"), std::nullopt);
+  EXPECT_EQ(CategoryList::parse("mug\ncup: Mug\n", "c.txt").error().str(), "c.txt:2: 'Mug' already stands for 'mug'");
+  EXPECT_EQ(CategoryList::parse("mug: , cup\n", "c.txt").error().str(), "c.txt:1: an empty synonym of 'mug'");
+  EXPECT_EQ(CategoryList::parse(": cup\n", "c.txt").error().str(), "c.txt:1: a line without a category name");
+  EXPECT_EQ(CategoryList::parse("# nothing\n", "c.txt").error().str(), "c.txt: no categories");
+}
+
+
+}  // namespace
+}  // namespace imdial
