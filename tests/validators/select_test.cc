@@ -259,9 +259,10 @@ TEST_F(DatasetOps, FilterIdsAndItsErrors) {
   auto r = run_imdial({"filter", all.string(), "-o", out.string(), "--ids", (tmp_ / "ids.txt").string(), "--where", "category == mug"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_imdial_file(out).records.size(), 1u);
-  imdial::testing::spit(tmp_ / "bad-ids.txt", "r1\nnope\nnope2\n");
+  // The first missing id by line (not by name), with its line.
+  imdial::testing::spit(tmp_ / "bad-ids.txt", "r1\n# next\nzz\nnope\n");
   EXPECT_EQ(run_imdial({"filter", all.string(), "-o", out.string(), "--ids", (tmp_ / "bad-ids.txt").string()}).err,
-            "imdial: " + (tmp_ / "bad-ids.txt").string() + ": id 'nope' is no record of " + all.string() + " (and 1 more)\n");
+            "imdial: " + (tmp_ / "bad-ids.txt").string() + ":3: id 'zz' is no record of " + all.string() + " (and 1 more)\n");
   imdial::testing::spit(tmp_ / "empty.txt", "# none\n");
   EXPECT_EQ(run_imdial({"filter", all.string(), "-o", out.string(), "--ids", (tmp_ / "empty.txt").string()}).err,
             "imdial: " + (tmp_ / "empty.txt").string() + ": no ids\n");

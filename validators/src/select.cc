@@ -423,20 +423,22 @@ bool RecordFilter::matches(const Record& record, std::span<const std::string> fi
   return evaluate(*root_, record, findings);
 }
 
-Result<std::set<std::string>> read_id_list(const std::filesystem::path& file) {
+Result<std::map<std::string, std::int64_t>> read_id_list(const std::filesystem::path& file) {
   auto text = read_input(file, "a list of record ids");
   if (!text) return text.error();
-  std::set<std::string> ids;
+  std::map<std::string, std::int64_t> ids;
+  std::int64_t line_no = 0;
   std::size_t start = 0;
   while (start <= text->size()) {
     std::size_t end = text->find('\n', start);
     if (end == std::string::npos) end = text->size();
     std::string line = text->substr(start, end - start);
+    ++line_no;
     if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
     while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
     std::size_t lead = 0;
     while (lead < line.size() && std::isspace(static_cast<unsigned char>(line[lead]))) ++lead;
-    if (lead < line.size()) ids.insert(line.substr(lead));
+    if (lead < line.size()) ids.emplace(line.substr(lead), line_no);
     start = end + 1;
   }
   if (ids.empty()) return file_error(file.string(), "no ids");
@@ -482,11 +484,16 @@ Result<std::vector<std::size_t>> select_records(const Selection& s, const std::v
                                                 const std::filesystem::path& data_dir,
                                                 const std::vector<std::vector<std::string>>* known_findings) {
   if (s.ids) {
-    std::set<std::string> missing = *s.ids;
+    std::map<std::string, std::int64_t> missing = *s.ids;
     for (const Record& r : records) missing.erase(r.id);
-    if (!missing.empty())
-      return file_error(s.ids_file.string(), "id '" + *missing.begin() + "' is no record of " + dataset_file.string() +
-                                                 (missing.size() > 1 ? " (and " + std::to_string(missing.size() - 1) + " more)" : ""));
+    if (!missing.empty()) {  // the first by line
+      const auto first = std::min_element(missing.begin(), missing.end(),
+                                          [](const auto& a, const auto& b) { return a.second < b.second; });
+      return at_line(make_error("id '" + first->first + "' is no record of " + dataset_file.string() +
+                                    (missing.size() > 1 ? " (and " + std::to_string(missing.size() - 1) + " more)" : ""),
+                                ""),
+                     s.ids_file.string(), first->second);
+    }
   }
   std::vector<std::vector<std::string>> findings;
   if (s.needs_findings() && known_findings) {

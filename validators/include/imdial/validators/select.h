@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -46,15 +47,15 @@ class RecordFilter {
   bool needs_findings_ = false;
 };
 
-// The ids of an --ids file: one per line, blank lines and '#' comments skipped. An empty list is
-// an error ("FILE: no ids").
-Result<std::set<std::string>> read_id_list(const std::filesystem::path& file);
+// The ids of an --ids file, each with the line it is first on: one per line, blank lines and '#'
+// comments skipped. An empty list is an error ("FILE: no ids").
+Result<std::map<std::string, std::int64_t>> read_id_list(const std::filesystem::path& file);
 
 // --where and --ids together, as every command applies them: a record is selected when it
 // matches the filter (if any) and its id is listed (if a list is given).
 struct Selection {
   std::optional<RecordFilter> where;
-  std::optional<std::set<std::string>> ids;
+  std::optional<std::map<std::string, std::int64_t>> ids;  // id -> its line in ids_file
   std::filesystem::path ids_file;
   bool active() const { return where || ids; }
   bool needs_findings() const { return where && where->needs_findings(); }
