@@ -14,5 +14,6 @@ imdial_test(test_formats
   drawing_test.cc
   union_find_test.cc
   category_list_test.cc
+  labelstudio_reference_test.cc
 )
 target_link_libraries(test_formats PRIVATE imdial_formats)

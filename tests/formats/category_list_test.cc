@@ -24,5 +24,18 @@ TEST(CategoryList, NamesSynonymsPluralsAndItsErrors) {
 }
 
 
+// A written name or synonym always wins over a plural or singular guess, whichever line comes
+// first: "glass" guesses "glasses", but a later name "glasses" keeps its own.
+TEST(CategoryList, WrittenNamesBeatGuessesWhateverTheLineOrder) {
+  for (const char* text : {"glass: tumbler\nglasses: spectacles\n", "glasses: spectacles\nglass: tumbler\n"}) {
+    auto list = CategoryList::parse(text, "c.txt");
+    ASSERT_TRUE(list.ok()) << text << ": " << list.error().str();
+    EXPECT_EQ(list->canonical("glasses"), "glasses") << text;
+    EXPECT_EQ(list->canonical("Glass"), "glass") << text;
+    EXPECT_EQ(list->canonical("tumblers"), "glass") << text;
+    EXPECT_EQ(list->canonical("spectacles"), "glasses") << text;
+  }
+}
+
 }  // namespace
 }  // namespace imdial

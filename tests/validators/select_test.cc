@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <set>
 
 #include "fixtures.h"
@@ -12,6 +14,7 @@
 #include "imdial/formats/media_paths.h"
 #include "imdial/formats/quantize.h"
 #include "imdial/validators/dataset_ops.h"
+#include "imdial/validators/diff.h"
 #include "support/test_support.h"
 
 namespace imdial::validators {
@@ -348,6 +351,32 @@ TEST_F(DatasetOps, DiffSaysWhatChangedRecordByRecord) {
   auto same = run_imdial({"diff", a.string(), a.string()});
   EXPECT_EQ(same.exit_code, 0);
   EXPECT_EQ(run_imdial({"diff", a.string(), (tmp_ / "nope.jsonl").string()}).exit_code, 2);
+}
+
+// Every part of a record counts, each under its own name: a region's quantised view and the
+// provenance too (no change is hidden behind another field or left out).
+TEST(Diff, BinsAndSourceAreFieldsOfTheirOwn) {
+  Record a = good_record("r");
+  a.regions[0].bins = std::array<int, 4>{94, 375, 219, 688};
+  a.source = {{"labelstudio_task", std::int64_t{40}}};
+  Record b = a;
+  EXPECT_TRUE(diff_records(a, b).empty());
+  b.regions[0].bins = std::array<int, 4>{94, 375, 219, 689};
+  b.source = {{"labelstudio_task", std::int64_t{41}}};
+  auto changes = diff_records(a, b);
+  ASSERT_EQ(changes.size(), 2u);
+  EXPECT_EQ(changes[0].field, "regions[0].bins");
+  EXPECT_EQ(changes[0].before, "[94,375,219,688]");
+  EXPECT_EQ(changes[0].after, "[94,375,219,689]");
+  EXPECT_EQ(changes[1].field, "source");
+  EXPECT_EQ(changes[1].before, "{\"labelstudio_task\":40}");
+  EXPECT_EQ(changes[1].after, "{\"labelstudio_task\":41}");
+  b = a;
+  b.regions[1].bins.reset();
+  ASSERT_EQ(diff_records(a, b).size(), 0u);  // regions[1] had none either
+  b.regions[0].bins.reset();
+  ASSERT_EQ(diff_records(a, b).size(), 1u);
+  EXPECT_EQ(diff_records(a, b)[0].after, "none");
 }
 
 }  // namespace
