@@ -9,7 +9,7 @@ PKGS=(
   build-essential cmake ninja-build pkg-config git curl
   libopencv-dev libeigen3-dev libpcl-dev libassimp-dev assimp-testmodels libsuitesparse-dev liblzf-dev
   libjemalloc-dev
-  libsimdjson-dev libcli11-dev libfmt-dev libspdlog-dev libssl-dev libcpp-httplib-dev
+  libsimdjson-dev libcli11-dev libfmt-dev libspdlog-dev libssl-dev libcpp-httplib-dev libre2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev pybind11-dev python3-numpy python3-scipy python3-pil python3-open3d python3-pytest python3-torch
   nodejs

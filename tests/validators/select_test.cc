@@ -68,6 +68,28 @@ TEST(Where, EveryFieldAndOperator) {
   EXPECT_FALSE(RecordFilter::parse("split == val")->needs_findings());
 }
 
+// contains and matches run in RE2: linear in the text, no recursion, so a long text or a
+// backtracking pattern neither crashes nor hangs; UTF-8 and Unicode case folding.
+TEST(Where, PatternsAreSafeOnLongTextsAndKnowUnicode) {
+  Record r = good_record("ls-42");
+  r.utterance = std::string(30000, 'x') + " coke";
+  EXPECT_TRUE(where("utterance matches '.*coke'", r));
+  EXPECT_TRUE(where("utterance matches 'x+ coke'", r));
+  EXPECT_FALSE(where("utterance matches '(.*)*y$'", r));
+  r.utterance = "Un café ☕, please";
+  EXPECT_TRUE(where("utterance contains 'CAFÉ'", r));
+  EXPECT_TRUE(where("utterance matches 'un caf. .,'", r));  // a dot is a character, not a byte
+  EXPECT_TRUE(where("utterance contains '(.*'", r) == false);  // contains is literal
+  r.utterance = "a (.* b";
+  EXPECT_TRUE(where("utterance contains '(.*'", r));
+  // Deeply nested groups are compiled without recursion; a pattern past RE2's memory budget is
+  // an error at its place.
+  const std::string deep = std::string(30000, '(') + "a" + std::string(30000, ')');
+  EXPECT_TRUE(where("utterance matches '" + deep + "'", r));
+  EXPECT_EQ(error_of("utterance matches '(((a{100}){100}){100})'").rfind("--where: 1:19: not a regular expression: ", 0), 0u)
+      << error_of("utterance matches '(((a{100}){100}){100})'");
+}
+
 TEST(Where, ErrorsNameThePositionAndTheFix) {
   EXPECT_EQ(error_of("split == val and catgory == mug"), "--where: 1:18: unknown field 'catgory', did you mean 'category'?");
   EXPECT_EQ(error_of("split == training"), "--where: 1:10: unknown split 'training' (expected train, val, test-seen, test-unseen, test-cluttered or unassigned)");

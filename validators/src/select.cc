@@ -3,11 +3,11 @@
 #include "imdial/validators/select.h"
 
 #include <fnmatch.h>
+#include <re2/re2.h>
 
 #include <algorithm>
 #include <array>
 #include <charconv>
-#include <regex>
 #include <variant>
 
 #include "imdial/formats/input_file.h"
@@ -61,7 +61,9 @@ struct RecordFilter::Node {
   std::string value;  // for text: lower-cased for category, as given otherwise
   std::int64_t number = 0;
   Split split = Split::kUnassigned;
-  std::shared_ptr<const std::regex> regex;
+  // contains and matches: RE2 (linear time in the text, no recursion: a long utterance or a
+  // pattern like (.*)*x cannot crash or hang a command), UTF-8, case folded.
+  std::shared_ptr<const re2::RE2> regex;
 };
 
 namespace {
@@ -270,12 +272,15 @@ class Parser {
         break;
       case FieldInfo::kText:
         if (n->field == Field::kCategory || n->field == Field::kTargetCategory) n->value = category_pattern(v.text);
-        if (n->op == Op::kMatches) {
-          try {
-            n->regex = std::make_shared<const std::regex>(v.text, std::regex::ECMAScript | std::regex::icase);
-          } catch (const std::regex_error& e) {
-            fail(v.offset, "not a regular expression: " + std::string(e.what()));
-          }
+        if (n->op == Op::kMatches || n->op == Op::kContains) {
+          re2::RE2::Options o;
+          o.set_case_sensitive(false);
+          o.set_log_errors(false);
+          o.set_literal(n->op == Op::kContains);
+          o.set_max_mem(kRegexMemory);
+          auto re = std::make_shared<const re2::RE2>(v.text, o);
+          if (!re->ok()) fail(v.offset, "not a regular expression: " + re->error());
+          n->regex = std::move(re);
         }
         break;
       case FieldInfo::kFlag: break;
@@ -291,6 +296,7 @@ class Parser {
 
   static constexpr int kMaxDepth = 200;
   static constexpr int kMaxTests = 1000;
+  static constexpr std::int64_t kRegexMemory = 8 << 20;  // RE2's budget for one compiled pattern
   int tests_ = 0;
   int depth_ = 0;
   std::string_view text_;
@@ -299,8 +305,6 @@ class Parser {
   std::size_t pos_ = 0;
   std::optional<Error> error_;
 };
-
-std::string lower(std::string_view s);
 
 // A category value as the categories are compared (normalise_words), its glob characters kept:
 // each run between them is normalised alone ("Coke_C*" -> "coke c*").
@@ -329,19 +333,13 @@ std::string category_pattern(std::string_view text) {
   return out;
 }
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-// One text against a text test: == and != are globs (`ls-4*`), contains ignores case, matches
-// searches a regular expression (case ignored).
+// One text against a text test: == and != are globs (`ls-4*`), contains looks for the text and
+// matches searches a regular expression (RE2 syntax), both ignoring case (Unicode's folding).
 bool text_test(const Node& n, const std::string& text) {
   switch (n.op) {
     case Op::kEq: return fnmatch(n.value.c_str(), text.c_str(), 0) == 0;
-    case Op::kContains: return lower(text).find(lower(n.value)) != std::string::npos;
-    case Op::kMatches: return std::regex_search(text, *n.regex);
+    case Op::kContains:
+    case Op::kMatches: return re2::RE2::PartialMatch(text, *n.regex);
     default: return false;
   }
 }
