@@ -5,10 +5,13 @@
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/json.h"
 #include "imdial/formats/text.h"
 
@@ -18,6 +21,36 @@ CommandApp::CommandApp(std::string_view command, std::string description)
     : CLI::App(std::move(description), "imdial " + std::string(command)) {
   set_help_flag("-h,--help", "print this help and exit");
 }
+
+namespace {
+
+// -o names a file no other option of the command names (an input, or a second output such as
+// --report): writing it would destroy what the command reads. An empty -o is no file name.
+// Checked for every command at once, by the parsed values.
+std::optional<Error> output_over_input(const CLI::App& app) {
+  for (const CLI::App* sub : app.get_subcommands())
+    if (auto e = output_over_input(*sub)) return e;
+  const CLI::Option* out = app.get_option_no_throw("-o");
+  if (!out || out->count() == 0) return std::nullopt;
+  const std::string output = out->results().front();
+  if (output.empty()) return make_error("an empty file name", "-o");
+  for (const CLI::Option* o : app.get_options()) {
+    if (o == out || o->get_expected_max() == 0) continue;  // flags hold no paths
+    for (const std::string& value : o->results()) {
+      if (value.empty() || !same_file(value, output)) continue;
+      const bool named = o->get_name().rfind('-', 0) == 0;
+      std::error_code ec;
+      if (std::filesystem::exists(value, ec))
+        return make_error("the output is also an input (" + value + (named ? ", " + o->get_name() : std::string()) +
+                              "): write the output elsewhere",
+                          "-o");
+      return make_error(output + " is also " + (named ? o->get_name() : "'" + value + "'") + ": give each output its own file", "-o");
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
 
 int parse(CLI::App& app, int argc, char** argv) {
   try {
@@ -29,6 +62,7 @@ int parse(CLI::App& app, int argc, char** argv) {
     std::cerr << app.get_name() << ": error: " << e.what() << " (see --help)\n";
     return exit_code(ExitCode::kInput);
   }
+  if (auto e = output_over_input(app)) return report_error(*e);
   return -1;
 }
 

@@ -24,16 +24,35 @@ AtomicFile::~AtomicFile() { abort(); }
 
 Status AtomicFile::open(const std::filesystem::path& target, bool binary) {
   abort();
-  target_ = target;
-  std::filesystem::path dir = target.parent_path();
-  if (dir.empty()) dir = ".";
   std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec))
-    return file_error(target.string(), "cannot write: folder " + dir.string() + " does not exist");
+  // A symlink is followed: the file it names is replaced, the link stays a link.
+  target_ = target;
+  for (int hops = 0; hops < 40 && std::filesystem::is_symlink(target_, ec); ++hops) {  // (dangling ones too)
+    const std::filesystem::path to = std::filesystem::read_symlink(target_, ec);
+    if (ec) break;
+    target_ = to.is_absolute() ? to : target_.parent_path() / to;
+  }
+  std::filesystem::path dir = target_.parent_path();
+  if (dir.empty()) dir = ".";
+  if (!std::filesystem::is_directory(dir, ec)) {
+    const bool file = std::filesystem::exists(dir, ec);
+    return file_error(target.string(), file ? "cannot write: " + dir.string() + " is a file, not a folder"
+                                            : "cannot write: folder " + dir.string() + " does not exist");
+  }
   // Found here, not at the rename: a command fails before it has done any work or written any
   // other output.
-  if (std::filesystem::is_directory(target, ec)) return file_error(target.string(), "is a folder, not a file name for the output");
-  temp_ = dir / ("." + target.filename().string() + ".tmp." + unique_suffix());
+  if (std::filesystem::is_directory(target_, ec)) return file_error(target.string(), "is a folder, not a file name for the output");
+  // A device or a pipe (/dev/null, /dev/stdout, a FIFO) cannot be replaced: written straight into.
+  const auto type = std::filesystem::status(target_, ec).type();
+  direct_ = type == std::filesystem::file_type::character || type == std::filesystem::file_type::fifo ||
+            type == std::filesystem::file_type::block || type == std::filesystem::file_type::socket;
+  if (direct_) {
+    out_.open(target_, binary ? std::ios::binary | std::ios::out : std::ios::out);
+    if (!out_) return file_error(target.string(), std::string("cannot write: ") + std::strerror(errno));
+    open_ = true;
+    return {};
+  }
+  temp_ = dir / ("." + target_.filename().string() + ".tmp." + unique_suffix());
   out_.open(temp_, binary ? std::ios::binary | std::ios::trunc : std::ios::trunc);
   if (!out_) return file_error(target.string(), std::string("cannot write: ") + std::strerror(errno));
   open_ = true;
@@ -43,7 +62,7 @@ Status AtomicFile::open(const std::filesystem::path& target, bool binary) {
 }
 
 void AtomicFile::start_writeback(std::uint64_t min_bytes) {
-  if (!open_ || sync_fd_ < 0) return;
+  if (!open_ || direct_ || sync_fd_ < 0) return;
   const auto at = out_.tellp();
   if (at < 0 || static_cast<std::uint64_t>(at) < written_back_ + min_bytes) return;
   out_.flush();
@@ -62,6 +81,10 @@ Status AtomicFile::commit() {
     return file_error(target_.string(), "write failed (disk full?)");
   }
   out_.close();
+  if (direct_) {
+    open_ = false;
+    return {};
+  }
   // fsync the data before the rename so a crash cannot leave a renamed but empty file.
   int fd = sync_fd_ >= 0 ? sync_fd_ : ::open(temp_.c_str(), O_RDONLY | O_CLOEXEC);
   sync_fd_ = -1;
@@ -85,7 +108,7 @@ void AtomicFile::abort() {
   if (!open_) return;
   out_.close();
   std::error_code ec;
-  std::filesystem::remove(temp_, ec);
+  if (!direct_) std::filesystem::remove(temp_, ec);  // (what went into a device or pipe is gone)
   open_ = false;
 }
 

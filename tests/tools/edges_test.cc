@@ -464,5 +464,49 @@ TEST(DatasetsThatMove, RootsOrRelocateAndNeverASilentMiss) {
   EXPECT_EQ(pointless.err, "imdial: --image-root: only --viz opens the images: give --viz DIR, or leave --image-root out\n");
 }
 
+// -o never names a file the command reads (directly, through a symlink or a hard link), nor
+// another of its outputs, and is never empty: one line, exit 2, every file as it was (checked for
+// every command at once, tools/cli.cc).
+TEST(OutputOverInput, RefusedForEveryCommandByTheFileItNames) {
+  TempDir dir;
+  const fs::path d = dir / "d.imdial.jsonl";
+  auto in = run_imdial({"ingest", "labelstudio", kExport, "--images", (kSample / "images").string(), "-o", d.string()});
+  ASSERT_EQ(in.exit_code, 0) << in.err;
+  fs::create_symlink("d.imdial.jsonl", dir / "link.jsonl");
+  fs::create_hard_link(d, dir / "hard.jsonl");
+  const auto before = snapshot(dir.path());
+  const std::string link = (dir / "link.jsonl").string(), hard = (dir / "hard.jsonl").string();
+  const std::string refused = "imdial: -o: the output is also an input (";
+  struct Case {
+    std::vector<std::string> args;
+    std::string err;
+  };
+  const std::vector<Case> cases = {
+      {{"stats", d.string(), "-o", d.string()}, refused + d.string() + "): write the output elsewhere\n"},
+      {{"validate", d.string(), "-o", link}, refused + d.string() + "): write the output elsewhere\n"},
+      {{"filter", link, "--where", "has_cloud", "-o", hard}, refused + link + "): write the output elsewhere\n"},
+      {{"eval", d.string(), "--dataset", hard, "-o", d.string()}, refused + d.string() + "): write the output elsewhere\n"},
+      {{"diff", d.string(), hard, "-o", hard}, refused + d.string() + "): write the output elsewhere\n"},
+      {{"convert", d.string(), "--to", "coco", "-o", link}, refused + d.string() + "): write the output elsewhere\n"},
+      {{"labelstudio", "tasks", d.string(), "--image-url", "/data/", "-o", d.string()}, refused + d.string() + "): write the output elsewhere\n"},
+      {{"ingest", "labelstudio", kExport, "--images", (kSample / "images").string(), "-o", (dir / "n.jsonl").string(), "--report",
+        (dir / "n.jsonl").string()},
+       "imdial: -o: " + (dir / "n.jsonl").string() + " is also --report: give each output its own file\n"},
+      {{"stats", d.string(), "-o", ""}, "imdial: -o: an empty file name\n"},
+  };
+  for (const Case& c : cases) {
+    auto r = run_imdial(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args[0];
+    EXPECT_EQ(r.err, c.err) << c.args[0];
+    EXPECT_EQ(snapshot(dir.path()), before) << c.args[0];
+  }
+  // Another file is fine, and -o through a symlink writes the file it names, the link kept.
+  fs::create_symlink("stats.txt", dir / "stats-link.txt");
+  auto ok = run_imdial({"stats", d.string(), "-o", (dir / "stats-link.txt").string()});
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_TRUE(fs::is_symlink(dir / "stats-link.txt"));
+  EXPECT_EQ(slurp(dir / "stats.txt").rfind("records 50,", 0), 0u);
+}
+
 }  // namespace
 }  // namespace imdial

@@ -274,7 +274,7 @@ TEST_F(DatasetOps, MergeReportsBoxConflictsQuantisationAndInvalidOutput) {
   EXPECT_NE(v.err.find("nothing written"), std::string::npos);
   EXPECT_FALSE(fs::exists(out));
   EXPECT_EQ(run_imdial({"merge", fa.string(), "-o", fa.string()}).err,
-            "imdial: -o: the output is also an input (" + fa.string() + "): write the merge elsewhere\n");
+            "imdial: -o: the output is also an input (" + fa.string() + "): write the output elsewhere\n");
 }
 
 TEST_F(DatasetOps, FilterIdsAndItsErrors) {

@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "imdial/formats/imdial_io.h"
+#include "imdial/formats/input_file.h"
 #include "imdial/formats/media_paths.h"
 #include "imdial/formats/quantize.h"
 #include "imdial/formats/text.h"
@@ -74,8 +75,8 @@ Status MergeOptions::check() const {
   if (output.empty()) return make_error("no output file given", "-o");
   if (!(conflict_iou > 0 && conflict_iou <= 1)) return make_error("must be in (0, 1]", "--conflict-iou");
   for (const auto& in : inputs)
-    if (std::filesystem::absolute(in).lexically_normal() == std::filesystem::absolute(output).lexically_normal())
-      return make_error("the output is also an input (" + in.string() + "): write the merge elsewhere", "-o");
+    if (same_file(in, output))
+      return make_error("the output is also an input (" + in.string() + "): write the output elsewhere", "-o");
   return {};
 }
 
@@ -201,8 +202,8 @@ Status FilterOptions::check() const {
   if (input.empty()) return make_error("no dataset file given", "DATASET");
   if (output.empty()) return make_error("no output file given", "-o");
   if (!selection.active()) return make_error("nothing to select by: give --where EXPR and/or --ids FILE", "--where");
-  if (std::filesystem::absolute(input).lexically_normal() == std::filesystem::absolute(output).lexically_normal())
-    return make_error("the output is the input: write the selection elsewhere", "-o");
+  if (same_file(input, output))
+    return make_error("the output is also an input (" + input.string() + "): write the output elsewhere", "-o");
   return {};
 }
 

@@ -1,6 +1,8 @@
 // Writing a file atomically: the bytes go to a temporary file beside the target, are flushed to
 // disk, and replace the target with rename() on commit(). An interrupted run leaves the old file
 // (or none), never part of a file; an AtomicFile destroyed without commit() removes its temporary.
+// A symlink target is followed (the file it names is replaced); a device or pipe target
+// (/dev/null, /dev/stdout, a FIFO) is written straight into, as it cannot be replaced.
 #pragma once
 
 #include <cstdint>
@@ -37,6 +39,7 @@ class AtomicFile {
   std::filesystem::path temp_;
   std::ofstream out_;
   bool open_ = false;
+  bool direct_ = false;              // a device or pipe: no temporary, no rename
   int sync_fd_ = -1;                 // the temporary file, for start_writeback and the fsync
   std::uint64_t written_back_ = 0;   // bytes whose write-out has been started
 };

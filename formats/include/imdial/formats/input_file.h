@@ -25,6 +25,10 @@ Status open_input(const std::filesystem::path& path, std::string_view what, std:
 // file, not <what>".
 Result<std::string> read_input(const std::filesystem::path& path, std::string_view what, bool allow_empty = true);
 
+// True when `a` and `b` name one file: the same inode when both exist (a symlink or a hard link
+// to it counts), else the same normalised absolute path.
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
+
 // A folder given where a file is expected: "FILE: is a folder, not <what>"; ok otherwise.
 // For inputs that are opened by a library that reports folders badly (OpenCV, PCL).
 Status check_not_folder(const std::filesystem::path& path, std::string_view what);
