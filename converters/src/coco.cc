@@ -14,6 +14,7 @@
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
 #include "imdial/formats/media_paths.h"
+#include "imdial/formats/text.h"
 #include "imdial/formats/quantize.h"
 
 namespace imdial::converters {
@@ -158,12 +159,16 @@ Status read_coco_file(simdjson::dom::element root, CocoFile& out) {
   std::set<std::int64_t> unlabelled;
   o.array("categories").for_each_object([&](JsonObject& c) {
     const std::int64_t id = c.integer("id");
-    if (!categories.emplace(id, c.string("name")).second && !r.failed())
+    const std::string name = c.string("name");
+    if (!categories.emplace(id, name).second && !r.failed())
       return c.fail("category id " + std::to_string(id) + " is used twice");
     if (auto x = c.get("imdial")) {
       JsonObject m = r.object(*x, c.path_of("imdial"));
       if (auto flag = m.get("no_category"); flag && flag->is_bool() && bool(flag->get_bool().value_unsafe())) unlabelled.insert(id);
     }
+    // (imdial's own "no category" entry says so; any other category has a name)
+    if (!r.failed() && normalise_words(name).empty() && !unlabelled.count(id))
+      r.fail(c.path_of("name"), "an empty category name");
   });
   std::size_t i = 0;
   o.array("images").for_each_object([&](JsonObject& m) {
@@ -195,6 +200,8 @@ Status read_coco_file(simdjson::dom::element root, CocoFile& out) {
     const std::vector<double> b = bbox.numbers();
     if (r.failed()) return;
     if (b.size() != 4) return r.fail(path + ".bbox", "a COCO bbox is [x, y, width, height]");
+    if (!(b[2] > 0 && b[3] > 0))
+      return r.fail(path + ".bbox", "width and height must be positive (bbox [x, y, width, height])");
     ann.box = {b[0], b[1], b[0] + b[2], b[1] + b[3]};
     if (auto x = a.get("imdial")) {  // imdial's exact corners, unless the bbox was edited since
       JsonObject e = r.object(*x, a.path_of("imdial"));
@@ -384,6 +391,10 @@ void add_boxes_to_dataset(const CocoFile& coco, std::string_view file, const For
     }
   }
   if (!out.errors.empty()) return;
+  if (coco.annotations.empty()) {  // nothing to add: D would be written again unchanged
+    out.errors.push_back(file_error(file, "no detections (\"annotations\" is empty)", "annotations"));
+    return;
+  }
   if (unmatched) stats.warnings.push_back(std::to_string(unmatched) + " COCO images match no record of " + ctx.dataset.string());
   stats.warnings.push_back(std::to_string(added) + " boxes added to the records' regions (COCO scores are not kept)");
   for (Record& r : d.records) {

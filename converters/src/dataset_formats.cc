@@ -101,6 +101,12 @@ ConvertReport convert(const ConvertOptions& options) {
   report.errors = std::move(data.errors);
   if (!report.errors.empty()) return report;
   report.records = data.records.size();
+  // An input without records is no dataset, whatever its format (README "Exit codes"); with
+  // --dataset, a detections file without a box would rewrite D unchanged.
+  if (data.records.empty()) {
+    report.errors.push_back(file_error(options.input.string(), "no records"));
+    return report;
+  }
   if (to.write_folder) {
     if (auto s = to.write_folder(options.output, data.records, ctx, report.stats); !s) report.errors.push_back(s.error());
     return report;

@@ -298,6 +298,8 @@ BoxesReport run_boxes(const std::function<Status(const ls::TaskChunkFn&)>& sourc
   });
   pool.finish();
   if (!st && !stopped) report.errors.push_back(st.error());  // not reached after the first error
+  // An export without a task lists nothing: an error, not an empty listing.
+  if (report.tasks == 0 && report.errors.empty()) report.errors.push_back(file_error(std::string(file), "no tasks"));
   return report;
 }
 

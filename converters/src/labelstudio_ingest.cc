@@ -83,6 +83,16 @@ class IngestPipeline {
     // Errors with no task read (the file is not an export, or its structure broke before the
     // first task): nothing else in the report means anything.
     rep_.fatal = rep_.tasks == 0 && !rep_.errors.empty();
+    // An export without a task, or whose every task was skipped, gives no dataset: an error, not
+    // an empty file (the report, when asked for, still lists what was skipped).
+    if (rep_.errors.empty() && !cut_) {
+      if (rep_.tasks == 0) {
+        rep_.errors.push_back(file_error(file_, "no tasks"));
+        rep_.fatal = true;
+      } else if (rep_.records == 0) {
+        rep_.errors.push_back(file_error(file_, "no records: every task was skipped"));
+      }
+    }
     if (cut_) {
       rep_.stopped_at_max_errors = true;
       if (st) rep_.tasks_not_read = seen - rep_.tasks;
