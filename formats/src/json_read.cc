@@ -263,11 +263,23 @@ JsonArray JsonObject::array(std::string_view key) {
 
 void JsonObject::no_other_keys() {
   if (!valid()) return;
+  std::size_t i = 0;
   for (auto field : o_) {
     if (!known(field.key)) {
       r_->fail(path_of(field.key), "unknown field");
       return;
     }
+    // A key given twice: simdjson finds the first, another reader the last, so neither is taken.
+    // (Objects here have a dozen keys at most: the pairs are cheap.)
+    std::size_t j = 0;
+    for (auto earlier : o_) {
+      if (j++ == i) break;
+      if (earlier.key == field.key) {
+        r_->fail(path_of(field.key), "given twice in one object");
+        return;
+      }
+    }
+    ++i;
   }
 }
 

@@ -112,6 +112,20 @@ TEST(ImdialIo, UnknownFieldsAreRejectedSoNothingIsLostSilently) {
   EXPECT_EQ(parse_imdial_record(line).error().str(), "extra: unknown field");
 }
 
+// A key given twice is no record: simdjson would take the first, Python's json the last.
+TEST(ImdialIo, AKeyGivenTwiceIsAnError) {
+  const std::string line = format_imdial_record(full_record());
+  std::string twice = line;
+  twice.insert(1, "\"id\":\"other\",");
+  EXPECT_EQ(parse_imdial_record(twice).error().str(), "id: given twice in one object");
+  std::string nested = line;
+  const auto at = nested.find("\"width\":");
+  ASSERT_NE(at, std::string::npos);
+  nested.insert(at, "\"width\":1,");
+  EXPECT_EQ(parse_imdial_record(nested).error().str(), "image.width: given twice in one object");
+  EXPECT_TRUE(parse_imdial_record(line).ok());
+}
+
 TEST(ImdialIo, StreamingReaderAndFileRoundTrip) {
   testing::TempDir dir;
   std::vector<Record> recs;
