@@ -87,7 +87,7 @@ Result<CategoryList> CategoryList::parse(std::string_view text, std::string_view
 Result<CategoryList> CategoryList::load(const std::filesystem::path& file) {
   auto text = read_input(file, "a category list");
   if (!text) return text.error();
-  return parse(*text, file.string());
+  return parse(without_bom(*text), file.string());
 }
 
 std::optional<std::string> CategoryList::canonical(std::string_view written) const {

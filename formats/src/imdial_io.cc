@@ -223,6 +223,9 @@ Result<Record> parse_imdial_record(std::string_view line, const ReadOptions& opt
   if (auto err = thread_parser().parse(line.data(), line.size()).get(doc)) {
     std::string message = describe_json_error(err);
     if (auto off = json_error_offset(line)) message += " at column " + std::to_string(*off + 1);
+    // An editor's byte-order mark is invisible in the message: name it.
+    if (line.substr(0, 3) == "\xEF\xBB\xBF")
+      message = "the line starts with a UTF-8 byte-order mark (JSON Lines has none: save the file as UTF-8 without BOM)";
     return at_line(make_error(std::move(message)), file, line_number);
   }
   FieldReader r;

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/test_support.h"
+
 namespace imdial {
 namespace {
 
@@ -35,6 +37,16 @@ TEST(CategoryList, WrittenNamesBeatGuessesWhateverTheLineOrder) {
     EXPECT_EQ(list->canonical("tumblers"), "glass") << text;
     EXPECT_EQ(list->canonical("spectacles"), "glasses") << text;
   }
+}
+
+// A list saved by a Windows editor (a byte-order mark, CRLF line ends) reads as the same list.
+TEST(CategoryList, AByteOrderMarkAndCrlfAreNotPartOfTheNames) {
+  testing::TempDir dir;
+  testing::spit(dir / "c.txt", "\xEF\xBB\xBF" "coke can: can of coke\r\nmug\r\n");
+  auto list = CategoryList::load(dir / "c.txt");
+  ASSERT_TRUE(list.ok()) << list.error().str();
+  EXPECT_EQ(list->names(), (std::vector<std::string>{"coke can", "mug"}));
+  EXPECT_EQ(list->canonical("Coke cans"), "coke can");
 }
 
 }  // namespace

@@ -126,6 +126,12 @@ TEST(ImdialIo, AKeyGivenTwiceIsAnError) {
   EXPECT_TRUE(parse_imdial_record(line).ok());
 }
 
+TEST(ImdialIo, AByteOrderMarkIsNamed) {
+  const std::string line = "\xEF\xBB\xBF" + format_imdial_record(full_record());
+  EXPECT_EQ(parse_imdial_record(line).error().str(),
+            "the line starts with a UTF-8 byte-order mark (JSON Lines has none: save the file as UTF-8 without BOM)");
+}
+
 TEST(ImdialIo, StreamingReaderAndFileRoundTrip) {
   testing::TempDir dir;
   std::vector<Record> recs;

@@ -156,6 +156,14 @@ TEST(Rules, CategoryNotInListChecksAgainstTheGivenList) {
                            "not in cats.txt (fix: use the list's name, add it (or a synonym) to the list, or map it at ingest "
                            "with --categories)");
   EXPECT_TRUE(findings_of(check(bad), "category-not-in-list").empty());  // no list
+  // Asked for by name without a list: a usage error, not "clean".
+  ValidateOptions only;
+  only.only = {"category-not-in-list"};
+  auto refused = validate_records(bad, "mem.imdial.jsonl", only);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().str(), "--only: rule 'category-not-in-list' checks the categories against a list: add --categories FILE");
+  only.categories = o.categories;
+  ASSERT_TRUE(validate_records(bad, "mem.imdial.jsonl", only).ok());
 }
 
 TEST(Rules, EveryRuleHasACase) {

@@ -284,6 +284,12 @@ TEST_F(DatasetOps, FilterIdsAndItsErrors) {
   auto r = run_imdial({"filter", all.string(), "-o", out.string(), "--ids", (tmp_ / "ids.txt").string(), "--where", "category == mug"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_imdial_file(out).records.size(), 1u);
+  // A byte-order mark and CRLF line ends are not part of the ids.
+  imdial::testing::spit(tmp_ / "bom-ids.txt", "\xEF\xBB\xBF" "r1\r\nr4\r\n");
+  auto bom = run_imdial({"filter", all.string(), "-o", out.string(), "--ids", (tmp_ / "bom-ids.txt").string()});
+  ASSERT_EQ(bom.exit_code, 0) << bom.err;
+  EXPECT_EQ(read_imdial_file(out).records.size(), 2u);
+  fs::remove(out);
   // The first missing id by line (not by name), with its line.
   imdial::testing::spit(tmp_ / "bad-ids.txt", "r1\n# next\nzz\nnope\n");
   EXPECT_EQ(run_imdial({"filter", all.string(), "-o", out.string(), "--ids", (tmp_ / "bad-ids.txt").string()}).err,

@@ -422,15 +422,16 @@ bool RecordFilter::matches(const Record& record, std::span<const std::string> fi
 }
 
 Result<std::map<std::string, std::int64_t>> read_id_list(const std::filesystem::path& file) {
-  auto text = read_input(file, "a list of record ids");
-  if (!text) return text.error();
+  auto read = read_input(file, "a list of record ids");
+  if (!read) return read.error();
+  const std::string_view text = without_bom(*read);
   std::map<std::string, std::int64_t> ids;
   std::int64_t line_no = 0;
   std::size_t start = 0;
-  while (start <= text->size()) {
-    std::size_t end = text->find('\n', start);
-    if (end == std::string::npos) end = text->size();
-    std::string line = text->substr(start, end - start);
+  while (start <= text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string line(text.substr(start, end - start));
     ++line_no;
     if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
     while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();

@@ -505,6 +505,9 @@ Result<ValidationReport> validate_loaded(const Dataset& dataset, const ValidateO
   }
   auto selection = select_rules({options.only, options.skip, options.images});
   if (!selection) return selection.error();
+  // Asked for by name, a rule that has nothing to check against is a usage error, not "clean".
+  if (!options.categories && std::find(options.only.begin(), options.only.end(), "category-not-in-list") != options.only.end())
+    return make_error("rule 'category-not-in-list' checks the categories against a list: add --categories FILE", "--only");
   Lexicon lexicon;
   if (selection->on(*find_rule("answer-polarity")) || selection->on(*find_rule("names-category"))) {
     auto lex = load_lexicon(options.data_dir);

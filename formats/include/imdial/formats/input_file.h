@@ -25,6 +25,10 @@ Status open_input(const std::filesystem::path& path, std::string_view what, std:
 // file, not <what>".
 Result<std::string> read_input(const std::filesystem::path& path, std::string_view what, bool allow_empty = true);
 
+// `text` without a leading UTF-8 byte-order mark (editors on Windows write one into text files):
+// for the plain lists commands read (--ids, --categories).
+std::string_view without_bom(std::string_view text);
+
 // True when `a` and `b` name one file: the same inode when both exist (a symlink or a hard link
 // to it counts), else the same normalised absolute path.
 bool same_file(const std::filesystem::path& a, const std::filesystem::path& b);
