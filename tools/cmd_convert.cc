@@ -15,8 +15,8 @@ int run_convert(int argc, char** argv) {
   CommandApp app("convert", "Convert a dataset between formats (" + converters::dataset_format_names() + ").");
   app.add_option("input", opt.input, "input file")->required();
   app.add_option("-o,--output", opt.output, "output file (written atomically); for --to yolo a new folder")->required();
-  add_option_with_default(app, "--from", opt.from, "input format: " + converters::dataset_format_names() + " (default {})");
-  add_option_with_default(app, "--to", opt.to, "output format: " + converters::dataset_format_names(true) +
+  add_option_with_default(app, "--from", opt.from, "input format: " + converters::dataset_format_names(converters::FormatUse::kRead) + " (default {})");
+  add_option_with_default(app, "--to", opt.to, "output format: " + converters::dataset_format_names(converters::FormatUse::kWrite) +
                                                    " (default {}; Label Studio tasks: imdial labelstudio tasks)");
   app.add_option("--split", split, "split for formats that carry none (prograsp): train, val, test-seen, ...");
   app.add_option("--images", opt.context.images_dir, "folder of the images named by the input (size and sha256 are read)");

@@ -52,10 +52,10 @@ const DatasetFormat* find_dataset_format(std::string_view name) {
   return nullptr;
 }
 
-std::string dataset_format_names(bool writable) {
+std::string dataset_format_names(FormatUse use) {
   std::string out;
   for (const DatasetFormat& f : kFormats) {
-    if (writable && !f.writable()) continue;
+    if ((use == FormatUse::kWrite && !f.writable()) || (use == FormatUse::kRead && !f.readable())) continue;
     if (!out.empty()) out += ", ";
     out += f.name;
   }
@@ -65,15 +65,21 @@ std::string dataset_format_names(bool writable) {
 Status ConvertOptions::check() const {
   const DatasetFormat* f = find_dataset_format(from);
   if (!f) return make_error("unknown format '" + from + "' (known: " + dataset_format_names() + ")", "--from");
-  if (!f->readable()) return make_error("format '" + from + "' is write-only", "--from");
+  if (!f->readable())
+    return make_error("format '" + from + "' is write-only (readable: " + dataset_format_names(FormatUse::kRead) + ")", "--from");
   const DatasetFormat* t = find_dataset_format(to);
-  if (!t) return make_error("unknown format '" + to + "' (known: " + dataset_format_names(true) + ")", "--to");
+  if (!t) return make_error("unknown format '" + to + "' (known: " + dataset_format_names(FormatUse::kWrite) + ")", "--to");
   if (!t->writable()) {
     if (to == "labelstudio")
       return make_error("'labelstudio' is read-only here: Label Studio tasks are written by `imdial labelstudio tasks D -o "
-                        "tasks.json --image-url PREFIX` (writable: " + dataset_format_names(true) + ")", "--to");
-    return make_error("format '" + to + "' cannot be written (writable: " + dataset_format_names(true) + ")", "--to");
+                        "tasks.json --image-url PREFIX` (writable: " + dataset_format_names(FormatUse::kWrite) + ")", "--to");
+    return make_error("format '" + to + "' cannot be written (writable: " + dataset_format_names(FormatUse::kWrite) + ")", "--to");
   }
+  // As ingest: the images are where sizes and hashes come from; without them, ingest --no-images.
+  if (from == "labelstudio" && context.images_dir.empty())
+    return make_error("give --images DIR (the folder of the export's images); for images kept in Label Studio's storage, "
+                      "imdial ingest labelstudio EXPORT --no-images",
+                      "--images");
   if (!context.dataset.empty() && from != "coco")
     return make_error("only --from coco adds to a dataset's records", "--dataset");
   if (input.empty()) return make_error("no input file", "INPUT");

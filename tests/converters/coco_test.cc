@@ -277,7 +277,8 @@ TEST(Yolo, AFolderThatIsNotEmptyIsRefusedAndLeftAsItWas) {
   o.input = f.data;
   o.output = "x";
   o.from = "yolo";
-  EXPECT_EQ(o.check().error().str(), "--from: format 'yolo' is write-only");
+  EXPECT_EQ(o.check().error().str(), "--from: format 'yolo' is write-only (readable: " + dataset_format_names(FormatUse::kRead) + ")");
+  EXPECT_EQ(dataset_format_names(FormatUse::kRead).find("yolo"), std::string::npos);
 }
 
 }  // namespace

@@ -158,8 +158,13 @@ TEST(LabelStudioCli, ConfigBoxesTasksAndConvert) {
   EXPECT_EQ(boxes.exit_code, 0) << boxes.err;
   EXPECT_EQ(imdial::testing::lines_of(boxes.out).size(), 25u);
   EXPECT_NE(boxes.err.find("3 tasks, 25 rectangles"), std::string::npos);
-  auto convert = run_imdial({"convert", "--from", "labelstudio", (kData / "one-task.json").string(), "-o",
-                             (tmp / "c.jsonl").string()});
+  // Without --images, convert says what ingest says (the images are where sizes come from).
+  auto no_images = run_imdial({"convert", "--from", "labelstudio", (kData / "one-task.json").string(), "-o", (tmp / "c.jsonl").string()});
+  EXPECT_EQ(no_images.exit_code, 2);
+  EXPECT_EQ(no_images.err, "imdial: --images: give --images DIR (the folder of the export's images); for images kept in Label "
+                           "Studio's storage, imdial ingest labelstudio EXPORT --no-images\n");
+  auto convert = run_imdial({"convert", "--from", "labelstudio", (kData / "one-task.json").string(), "--images", kImages.string(),
+                             "-o", (tmp / "c.jsonl").string()});
   EXPECT_EQ(convert.exit_code, 0) << convert.err;
   EXPECT_TRUE(read_imdial_file(tmp / "c.jsonl").ok());
   auto tasks = run_imdial({"labelstudio", "tasks", (tmp / "c.jsonl").string(), "-o", (tmp / "t.json").string(),

@@ -56,8 +56,10 @@ struct DatasetFormat {
 
 std::span<const DatasetFormat> dataset_formats();
 const DatasetFormat* find_dataset_format(std::string_view name);
-// "imdial, prograsp, labelstudio"; with `writable`, only the formats convert can write.
-std::string dataset_format_names(bool writable = false);
+// "imdial, prograsp, labelstudio, ...": every format, or only those convert can read (--from) or
+// write (--to).
+enum class FormatUse { kAny, kRead, kWrite };
+std::string dataset_format_names(FormatUse use = FormatUse::kAny);
 
 struct ConvertOptions {
   std::filesystem::path input;
