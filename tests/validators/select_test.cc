@@ -332,6 +332,25 @@ TEST_F(DatasetOps, StatsAndValidateTakeTheSelection) {
   EXPECT_EQ(empty.err, "imdial: --where: 1:1: an empty expression (e.g. split == val and category == \"coke can\")\n");
 }
 
+// Several files are one dataset: an id in two of them, or one file given twice, would count its
+// records twice in every figure.
+TEST_F(DatasetOps, StatsRefusesARecordInTwoFiles) {
+  const fs::path a = write("a.imdial.jsonl", mixed());
+  std::vector<Record> other = {good_record("z", Split::kVal, "images/8.png"), good_record("r2", Split::kVal, "images/9.png")};
+  const fs::path b = write("b.imdial.jsonl", other);
+  auto r = run_imdial({"stats", a.string(), b.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "imdial: " + b.string() + ":2: id: record 'r2' is also " + a.string() + ":3\n");
+  auto twice = run_imdial({"stats", a.string(), a.string()});
+  EXPECT_EQ(twice.exit_code, 2);
+  EXPECT_EQ(twice.err, "imdial: " + a.string() + ": is given twice\n");
+  other[1].id = "y";
+  write("b.imdial.jsonl", other);
+  auto ok = run_imdial({"stats", a.string(), b.string()});
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(ok.out.rfind("records 8,", 0), 0u) << ok.out;
+}
+
 TEST_F(DatasetOps, EvalScoresTheSelectionAndIgnoresTheOthersPredictions) {
   const fs::path all = write("all.imdial.jsonl", mixed());
   std::string preds;
