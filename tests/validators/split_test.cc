@@ -189,6 +189,24 @@ TEST_F(SplitTest, ImagePathsAreRebasedToTheOutputFolder) {
   EXPECT_EQ(d.records[0].image.file.rfind("../../images/img_", 0), 0u) << d.records[0].image.file;
 }
 
+// Splitting again into the same folder leaves one split there: the files of an earlier split's
+// manifest that this one does not write are removed (a stale test-seen would leak into the others).
+TEST_F(SplitTest, ASecondSplitIntoTheFolderRemovesTheEarliersStaleFiles) {
+  ASSERT_TRUE(split_dataset(options("out")).ok());
+  ASSERT_TRUE(std::filesystem::exists(tmp_ / "out" / "test-seen.imdial.jsonl"));
+  imdial::testing::spit(tmp_ / "out" / "notes.imdial.jsonl", "mine");  // not the split's: left alone
+  SplitOptions again = options("out");
+  again.test_seen = 0;
+  auto rep = split_dataset(again);
+  ASSERT_TRUE(rep.ok()) << rep.error().str();
+  EXPECT_FALSE(std::filesystem::exists(tmp_ / "out" / "test-seen.imdial.jsonl"));
+  ASSERT_EQ(rep->removed.size(), 1u);
+  EXPECT_EQ(rep->removed[0], tmp_ / "out" / "test-seen.imdial.jsonl");
+  EXPECT_NE(format_split_text(*rep).find("removed " + (tmp_ / "out" / "test-seen.imdial.jsonl").string()), std::string::npos);
+  EXPECT_EQ(imdial::testing::slurp(tmp_ / "out" / "notes.imdial.jsonl"), "mine");
+  for (const SplitPart& p : rep->parts) EXPECT_TRUE(std::filesystem::exists(p.file));
+}
+
 TEST_F(SplitTest, ManifestCountsSeedAndInputHash) {
   auto rep = split_dataset(options("out"));
   ASSERT_TRUE(rep.ok() && rep->written());

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include <simdjson.h>
+
 #include "imdial/formats/atomic_file.h"
 #include "imdial/formats/hash.h"
 #include "imdial/formats/imdial_io.h"
@@ -253,6 +255,19 @@ Result<SplitReport> split_dataset(const SplitOptions& o) {
   for (const Finding& f : check.findings) (f.severity() == Severity::kError ? rep.findings : rep.warnings).push_back(f);
   if (!rep.findings.empty()) return rep;
 
+  // The split files an earlier split wrote here (its manifest names them).
+  std::vector<std::filesystem::path> earlier;
+  if (auto old = read_input(o.output_dir / "manifest.json", "a split manifest"); old) {
+    simdjson::dom::parser parser;
+    simdjson::dom::object splits;
+    if (!parser.parse(*old).get_object()["splits"].get(splits))
+      for (auto [name, part] : splits) {
+        std::string_view file;
+        const auto split = parse_split(name);
+        // Only split files by their own names: a hand-edited manifest cannot name another file.
+        if (!part["file"].get(file) && split && file == output_name(*split)) earlier.push_back(o.output_dir / std::string(file));
+      }
+  }
   std::error_code ec;
   std::filesystem::create_directories(o.output_dir, ec);
   if (ec) {
@@ -293,6 +308,10 @@ Result<SplitReport> split_dataset(const SplitOptions& o) {
   w.end_object();
   rep.manifest = o.output_dir / "manifest.json";
   if (auto s = write_file_atomically(rep.manifest, w.str() + "\n"); !s) return s.error();
+  for (const auto& f : earlier) {
+    const bool written = std::any_of(rep.parts.begin(), rep.parts.end(), [&](const SplitPart& p) { return p.file == f; });
+    if (!written && std::filesystem::remove(f, ec)) rep.removed.push_back(f);
+  }
   return rep;
 }
 
@@ -312,6 +331,7 @@ std::string format_split_text(const SplitReport& rep) {
     for (const auto& c : rep.unseen_categories) out += " '" + c + "'";
     out += '\n';
   }
+  for (const auto& f : rep.removed) out += "removed " + f.string() + " (an earlier split's; this one has no such split)\n";
   if (!rep.warnings.empty()) out += std::to_string(rep.warnings.size()) + " warnings (imdial validate shows them)\n";
   out += "seed: " + std::to_string(rep.seed) + " (the same input and seed give the same files)\n";
   out += "manifest: " + rep.manifest.string() + '\n';
@@ -323,6 +343,9 @@ std::string format_split_json(const SplitReport& rep) {
   w.begin_object();
   w.key("written").value(rep.written());
   w.key("manifest").value(rep.manifest.string());
+  w.key("removed").begin_array();
+  for (const auto& f : rep.removed) w.value(f.string());
+  w.end_array();
   w.key("splits").begin_array();
   for (const SplitPart& p : rep.parts) {
     w.begin_object().key("split").value(to_string(p.split)).key("file").value(p.file.string());

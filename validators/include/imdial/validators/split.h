@@ -48,6 +48,9 @@ struct SplitReport {
   std::vector<SplitPart> parts;  // non-empty splits, in Split order
   std::vector<std::string> unseen_categories;
   std::filesystem::path manifest;
+  // Split files an earlier split into this folder wrote (its manifest names them) that this one
+  // did not: removed once the new manifest is written, so the folder holds one split.
+  std::vector<std::filesystem::path> removed;
   std::uint64_t seed = 0;         // the seed used (the command's default when none was given)
   std::vector<Finding> findings;  // why nothing was written (error findings of the outputs)
   std::vector<Finding> warnings;  // warning findings of the outputs (files were written)
