@@ -22,7 +22,7 @@ namespace {
 
 std::string image_identity(const Record& r, const std::filesystem::path& input) {
   if (!r.image.sha256.empty()) return "sha256:" + r.image.sha256;
-  return "file:" + resolve_relative(std::filesystem::absolute(input.empty() ? "x" : input), r.image.file).lexically_normal().string();
+  return "file:" + real_path(resolve_relative(std::filesystem::absolute(input.empty() ? "x" : input), r.image.file)).string();
 }
 
 using BoxKey = std::tuple<double, double, double, double, std::string>;
@@ -332,7 +332,7 @@ void add_boxes_to_dataset(const CocoFile& coco, std::string_view file, const For
   const auto data = std::filesystem::absolute(ctx.dataset);
   for (std::size_t i = 0; i < d.records.size(); ++i) {
     const Record& r = d.records[i];
-    const std::string resolved = resolve_relative(data, r.image.file).lexically_normal().string();
+    const std::string resolved = real_path(resolve_relative(data, r.image.file)).string();
     if (!r.image.sha256.empty()) by_sha[r.image.sha256].push_back(i);
     by_file[resolved].push_back(i);
     files_by_name[std::filesystem::path(resolved).filename().string()].insert(resolved);
@@ -342,7 +342,7 @@ void add_boxes_to_dataset(const CocoFile& coco, std::string_view file, const For
   for (const CocoFile::Image& im : coco.images) {
     const std::vector<std::size_t>* match = nullptr;
     if (!im.sha256.empty() && by_sha.count(im.sha256)) match = &by_sha[im.sha256];
-    const std::string resolved = resolve_relative(coco_file, im.file_name).lexically_normal().string();
+    const std::string resolved = real_path(resolve_relative(coco_file, im.file_name)).string();
     if (!match && by_file.count(resolved)) match = &by_file[resolved];
     if (!match) {
       const auto& same_name = files_by_name[std::filesystem::path(im.file_name).filename().string()];

@@ -15,6 +15,7 @@
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/imdial_reader.h"
 #include "imdial/formats/json.h"
+#include "imdial/formats/media_paths.h"
 
 namespace imdial::converters {
 
@@ -316,11 +317,7 @@ bool ExportReport::has_omissions() const {
 namespace {
 
 std::string image_path_for_jsonl(const std::filesystem::path& image, const std::filesystem::path& output_dir) {
-  std::error_code ec;
-  std::filesystem::path abs = std::filesystem::absolute(image, ec).lexically_normal();
-  std::filesystem::path base = std::filesystem::absolute(output_dir, ec).lexically_normal();
-  std::filesystem::path rel = abs.lexically_relative(base);
-  return rel.empty() ? abs.generic_string() : rel.generic_string();
+  return path_from(output_dir, image);
 }
 
 std::string export_manifest(const ExportOptions& o, const ExampleSettings& s, const ExportReport& r,

@@ -86,7 +86,7 @@ Status write_yolo(const std::filesystem::path& dir_given, const std::vector<Reco
     const Record& r = records[i];
     // The links must reach the images: a missing one (or a Label Studio reference) is an error.
     if (auto found = check_image_file(input, r, {}); !found) return at_line(found.error(), ctx.input_path.string(), 0);
-    const std::filesystem::path file = image_path(input, r.image.file).lexically_normal();
+    const std::filesystem::path file = real_path(image_path(input, r.image.file));
     auto key = std::make_pair(r.split, file.string());
     auto [it, added] = index.emplace(key, splits[r.split].size());
     if (added) {

@@ -66,10 +66,16 @@ Status check_cloud_file(const std::filesystem::path& dataset_file, const Record&
                     !roots.clouds.empty() || !roots.images.empty());
 }
 
-std::string path_from(const std::filesystem::path& folder, const std::filesystem::path& target) {
+std::filesystem::path real_path(const std::filesystem::path& path) {
   std::error_code ec;
-  const auto t = std::filesystem::absolute(target, ec).lexically_normal();
-  const auto base = std::filesystem::absolute(folder.empty() ? "." : folder, ec).lexically_normal();
+  const auto abs = std::filesystem::absolute(path.empty() ? "." : path, ec);
+  auto real = std::filesystem::weakly_canonical(abs, ec);
+  return ec ? abs.lexically_normal() : real;
+}
+
+std::string path_from(const std::filesystem::path& folder, const std::filesystem::path& target) {
+  const auto t = real_path(target);
+  const auto base = real_path(folder);
   auto rel = t.lexically_relative(base);
   return rel.empty() ? t.string() : rel.generic_string();
 }

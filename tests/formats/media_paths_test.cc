@@ -74,6 +74,24 @@ TEST(MediaPaths, PathFromIsRelativeWhereItCanBe) {
   EXPECT_EQ(path_from("", "x.png"), "x.png");
 }
 
+// A folder reached through a symlink: ".." climbs the real folder's parents when the path is
+// opened, so the relative path is made from the real folder (lexically it would not open).
+TEST(MediaPaths, PathFromAFolderBehindASymlinkOpens) {
+  testing::TempDir dir;
+  fs::create_directories(dir / "real" / "a" / "b");
+  fs::create_directories(dir / "images");
+  testing::spit(dir / "images" / "x.png", "png");
+  fs::create_directory_symlink("real/a/b", dir / "link");
+  const std::string rel = path_from(dir / "link", dir / "images" / "x.png");
+  EXPECT_EQ(rel, "../../../images/x.png");
+  EXPECT_TRUE(fs::is_regular_file(dir / "link" / rel));
+  EXPECT_EQ(real_path(dir / "link" / ".." / "x"), real_path(dir / "real" / "a" / "x"));
+  // rebase_path through it: the record written into the linked folder still finds its image.
+  testing::spit(dir / "d.jsonl", "");
+  const std::string moved = rebase_path(dir / "d.jsonl", dir / "link" / "d2.jsonl", "images/x.png");
+  EXPECT_TRUE(fs::is_regular_file(dir / "link" / moved)) << moved;
+}
+
 TEST(MediaPaths, RelocateRebasesEveryRelativePathAndRefusesMissingFiles) {
   testing::TempDir dir;
   fs::create_directories(dir / "old" / "images");

@@ -57,10 +57,7 @@ Result<Dataset> load_dataset(const std::vector<std::filesystem::path>& files, co
 
 std::string image_key(const Record& record, const std::filesystem::path& dataset_file, const MediaRoots& roots) {
   if (!record.image.sha256.empty()) return "sha256:" + record.image.sha256;
-  const auto path = image_path(dataset_file, record.image.file, roots);
-  std::error_code ec;
-  auto abs = std::filesystem::absolute(path, ec);
-  return "file:" + (ec ? path : abs).lexically_normal().string();
+  return "file:" + real_path(image_path(dataset_file, record.image.file, roots)).string();
 }
 
 std::string category_key(const std::string& category) { return normalise_words(category); }

@@ -21,6 +21,7 @@
 #include "imdial/formats/json.h"
 #include "imdial/formats/json_read.h"
 #include "imdial/formats/labelstudio_reference.h"
+#include "imdial/formats/media_paths.h"
 
 namespace imdial::validators {
 namespace {
@@ -307,7 +308,7 @@ void Checker::check_images() {
   std::map<std::filesystem::path, Result<ImageInfo>> cache;
   for (std::size_t i = 0; i < d_.records.size(); ++i) {
     const Record& r = d_.records[i];
-    const auto path = image_path(d_.file_of(i), r.image.file, o_.roots).lexically_normal();
+    const auto path = real_path(image_path(d_.file_of(i), r.image.file, o_.roots));
     image_path_[i] = path;
     auto it = cache.find(path);
     if (it == cache.end()) it = cache.emplace(path, read_image_info(path)).first;

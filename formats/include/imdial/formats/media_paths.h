@@ -31,8 +31,13 @@ std::filesystem::path cloud_path(const std::filesystem::path& dataset_file, cons
 Status check_image_file(const std::filesystem::path& dataset_file, const Record& record, const MediaRoots& roots);
 Status check_cloud_file(const std::filesystem::path& dataset_file, const Record& record, const MediaRoots& roots);
 
-// A relative path from `folder` to `target` (both made absolute), '/'-separated; the absolute
-// target when there is no relative path (another root).
+// `path` as the system resolves it when it is opened: absolute, symlinks followed (as far as the
+// path exists), no "." or ".." (a ".." after a symlinked folder climbs the real folder's parents,
+// which lexically_normal gets wrong). For comparing, keying and relating paths.
+std::filesystem::path real_path(const std::filesystem::path& path);
+
+// A relative path from `folder` to `target` (both real_path), '/'-separated; the absolute target
+// when there is no relative path (another root).
 std::string path_from(const std::filesystem::path& folder, const std::filesystem::path& target);
 
 // A path stored relative to `from_file`'s folder, rewritten to reach the same file from
