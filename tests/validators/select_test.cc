@@ -397,6 +397,19 @@ TEST_F(DatasetOps, DiffSaysWhatChangedRecordByRecord) {
   EXPECT_NE(j.out.find("\"summary\":{\"added\":1,\"removed\":1,\"changed\":4,\"fields\":5,\"unchanged\":1}"), std::string::npos);
   auto same = run_imdial({"diff", a.string(), a.string()});
   EXPECT_EQ(same.exit_code, 0);
+  // Paths compare by the file they reach: a merge into another folder rewrites every path and is
+  // the same dataset; a copy with the same strings in another folder names other files.
+  const fs::path elsewhere = tmp_ / "x" / "y" / "a.imdial.jsonl";
+  fs::create_directories(elsewhere.parent_path());
+  ASSERT_EQ(run_imdial({"merge", a.string(), "-o", elsewhere.string()}).exit_code, 0);
+  ASSERT_NE(imdial::testing::slurp(elsewhere), imdial::testing::slurp(a));
+  auto moved = run_imdial({"diff", a.string(), elsewhere.string()});
+  EXPECT_EQ(moved.exit_code, 0) << moved.out;
+  fs::copy_file(a, tmp_ / "x" / "copy.imdial.jsonl");
+  auto copied = run_imdial({"diff", a.string(), (tmp_ / "x" / "copy.imdial.jsonl").string()});
+  EXPECT_EQ(copied.exit_code, 1);
+  EXPECT_NE(copied.out.find("~ r0: image.file: \"images/0.png\" -> \"images/0.png (from " + (tmp_ / "x").string() + ": another file)\""),
+            std::string::npos) << copied.out;
   EXPECT_EQ(run_imdial({"diff", a.string(), (tmp_ / "nope.jsonl").string()}).exit_code, 2);
 }
 

@@ -8,6 +8,7 @@
 
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/text.h"
 
 namespace imdial::validators {
@@ -127,7 +128,19 @@ Result<DatasetDiff> diff_datasets(const std::filesystem::path& a, const std::fil
       out.added.push_back(r.id);
       continue;
     }
-    auto changes = diff_records(da.records[it->second], r);
+    // Paths are compared by the file they reach: B's as they would read from A's folder (two
+    // versions in different folders name the same image differently).
+    Record here = r;
+    rebase_record_paths(here, b, a);
+    auto changes = diff_records(da.records[it->second], here);
+    for (FieldChange& c : changes) {  // shown as B stores them
+      const bool image = c.field == "image.file", cloud = c.field == "cloud";
+      if (!image && !cloud) continue;
+      const std::string stored = image ? r.image.file : r.cloud ? r.cloud->file : "none";
+      const std::string was = image ? da.records[it->second].image.file
+                                    : da.records[it->second].cloud ? da.records[it->second].cloud->file : "none";
+      c.after = stored == was ? stored + " (from " + b.parent_path().string() + ": another file)" : stored;
+    }
     if (changes.empty()) ++out.unchanged;
     else out.changed.push_back({r.id, std::move(changes)});
   }
