@@ -114,16 +114,25 @@ Status write_yolo(const std::filesystem::path& dir_given, const std::vector<Reco
   staged.dir = dir;
   std::random_device rd;
   staged.staging = parent / ("." + dir.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
+  // Errors name the place in -o's folder, not the staging folder that will never be seen.
+  auto in_output = [&](const std::filesystem::path& p) {
+    const std::filesystem::path rel = p.lexically_relative(staged.staging);
+    return (rel.empty() || *rel.begin() == "..") ? p : dir / rel;
+  };
   auto make = [&](const std::filesystem::path& p) -> Status {
     std::filesystem::create_directories(p, ec);
-    if (ec) return file_error(p.string(), "cannot create folder: " + ec.message());
+    if (ec) return file_error(in_output(p).string(), "cannot create folder: " + ec.message());
     return {};
   };
   auto write_text = [&](const std::filesystem::path& p, const std::string& text) -> Status {
     AtomicFile f;
-    if (auto s = f.open(p); !s) return s;
-    f.stream() << text;
-    return f.commit();
+    Status s = f.open(p);
+    if (s) {
+      f.stream() << text;
+      s = f.commit();
+    }
+    if (!s) return file_error(in_output(p).string(), s.error().message);
+    return {};
   };
   if (auto s = make(staged.staging); !s) return s;
   std::string yaml = "# IM-Dial as YOLO (imdial convert --to yolo; converters/COCO.md)\npath: .\n";
@@ -138,7 +147,7 @@ Status write_yolo(const std::filesystem::path& dir_given, const std::vector<Reco
       const std::filesystem::path link = staged.staging / "images" / name / im.name;
       // Relative to where the link will be once the folder is in place.
       std::filesystem::create_symlink(path_from(std::filesystem::absolute(dir) / "images" / name, std::filesystem::absolute(im.file)), link, ec);
-      if (ec) return file_error(link.string(), "cannot create link: " + ec.message());
+      if (ec) return file_error(in_output(link).string(), "cannot create link: " + ec.message());
       std::string labels;
       for (const auto& [x1, y1, x2, y2, cls] : im.order) {
         labels += std::to_string(cls) + " " + yolo_number((x1 + x2) / 2 / im.width) + " " + yolo_number((y1 + y2) / 2 / im.height) +

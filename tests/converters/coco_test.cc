@@ -249,6 +249,8 @@ TEST(Yolo, AFolderThatIsNotEmptyIsRefusedAndLeftAsItWas) {
   ConvertReport failed = run(f.dir / "a" / "long.imdial.jsonl", f.dir / "c" / "yolo", "imdial", "yolo");
   ASSERT_EQ(failed.errors.size(), 1u);
   EXPECT_NE(failed.errors[0].str().find(std::string(253, 'x') + ".txt"), std::string::npos) << failed.errors[0].str();
+  // Named where it would have been in -o's folder, not in the staging folder.
+  EXPECT_EQ(failed.errors[0].file, (f.dir / "c" / "yolo" / "labels" / "val" / (std::string(253, 'x') + ".txt")).string());
   EXPECT_TRUE(fs::is_empty(f.dir / "c"));
   // An image that is not there is refused before anything is made.
   std::vector<Record> missing_image = records();
