@@ -45,6 +45,9 @@ int run_merge(int argc, char** argv) {
     return exit_code(ExitCode::kFindings);
   }
   for (const auto& c : report->conflicts) std::cerr << "imdial: warning: " << c << '\n';
+  if (report->unhashed && opt.inputs.size() > 1)
+    std::cerr << "imdial: note: " << plural(report->unhashed, "record") << " without an image sha256 (ingested with --no-images?): "
+              << "not checked for box conflicts\n";
   std::cout << "wrote " << plural(report->records, "record") << " from " << plural(opt.inputs.size(), "file") << " to "
             << opt.output.string();
   if (report->dropped) std::cout << " (" << report->dropped << " duplicates left out, " << validators::to_string(opt.on_duplicate) << ")";

@@ -262,7 +262,10 @@ TEST_F(DatasetOps, MergeReportsBoxConflictsQuantisationAndInvalidOutput) {
   EXPECT_EQ(q.exit_code, 2);
   EXPECT_EQ(q.err, "imdial: " + q2.string() + ":1: quant: quantised with 500 bins (round), " + q1.string() +
                        ":1 with 1000 (round): give --requantize to use the first file's settings\n");
-  ASSERT_EQ(run_imdial({"merge", q1.string(), q2.string(), "-o", out.string(), "--requantize"}).exit_code, 0);
+  auto rq = run_imdial({"merge", q1.string(), q2.string(), "-o", out.string(), "--requantize"});
+  ASSERT_EQ(rq.exit_code, 0) << rq.err;
+  // Records without an image hash cannot be matched by image: said, not skipped silently.
+  EXPECT_EQ(rq.err, "imdial: note: 2 records without an image sha256 (ingested with --no-images?): not checked for box conflicts\n");
   EXPECT_EQ(read_imdial_file(out).records[1].quant->bins, 1000);
   // An output that does not validate is not written.
   fs::remove(out);

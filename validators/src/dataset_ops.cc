@@ -163,8 +163,10 @@ Result<MergeReport> merge_datasets(const MergeOptions& o) {
   }
   // Conflicts: regions of one category on one image (sha256) that overlap without being the same box.
   std::map<std::string, std::vector<std::size_t>> by_image;
-  for (std::size_t i = 0; i < out.size(); ++i)
+  for (std::size_t i = 0; i < out.size(); ++i) {
     if (!out[i].image.sha256.empty()) by_image[out[i].image.sha256].push_back(i);
+    else ++report.unhashed;
+  }
   std::set<std::tuple<std::string, std::string, std::array<double, 4>, std::array<double, 4>>> reported;
   for (const auto& [sha, members] : by_image) {
     for (std::size_t a = 0; a < members.size(); ++a)

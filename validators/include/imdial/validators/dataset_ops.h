@@ -48,6 +48,7 @@ struct MergeReport {
   std::size_t dropped = 0;   // duplicates left out (keep-first / keep-last)
   std::size_t renamed = 0;   // duplicates given a new id (rename: ID-2, ID-3, ...)
   std::vector<std::string> conflicts;  // one line each: the image, the category, both places, how far apart
+  std::size_t unhashed = 0;            // records without sha256: their images cannot be matched for conflicts
   std::vector<Finding> findings;       // error findings of the output: nothing was written
   bool written() const { return findings.empty(); }
 };
