@@ -78,6 +78,8 @@ TEST(Where, PatternsAreSafeOnLongTextsAndKnowUnicode) {
   EXPECT_FALSE(where("utterance matches '(.*)*y$'", r));
   r.utterance = "Un café ☕, please";
   EXPECT_TRUE(where("utterance contains 'CAFÉ'", r));
+  r.id = "café-1";
+  EXPECT_TRUE(where("id == café*", r));  // UTF-8 in an unquoted word
   EXPECT_TRUE(where("utterance matches 'un caf. .,'", r));  // a dot is a character, not a byte
   EXPECT_TRUE(where("utterance contains '(.*'", r) == false);  // contains is literal
   r.utterance = "a (.* b";

@@ -104,7 +104,9 @@ class Parser {
   }
 
   static bool word_byte(char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || std::string_view("-_.*?[]/").find(c) != std::string_view::npos;
+    // Bytes of UTF-8 sequences are letters too: `id == café*` is one word.
+    return std::isalnum(static_cast<unsigned char>(c)) || static_cast<unsigned char>(c) >= 0x80 ||
+           std::string_view("-_.*?[]/").find(c) != std::string_view::npos;
   }
 
   Status tokenize() {
