@@ -162,12 +162,15 @@ void JsonObject::remember(std::string_view key) {
   ++known_count_;
 }
 
-bool JsonObject::known(std::string_view key) const {
+std::size_t JsonObject::known_index(std::string_view key) const {
   const std::size_t inline_count = std::min(known_count_, known_inline_.size());
   for (std::size_t i = 0; i < inline_count; ++i)
-    if (known_inline_[i] == key) return true;
-  return std::find(known_more_.begin(), known_more_.end(), key) != known_more_.end();
+    if (known_inline_[i] == key) return i;
+  const auto it = std::find(known_more_.begin(), known_more_.end(), key);
+  return it == known_more_.end() ? kUnknown : known_inline_.size() + static_cast<std::size_t>(it - known_more_.begin());
 }
+
+bool JsonObject::known(std::string_view key) const { return known_index(key) != kUnknown; }
 
 std::optional<element> JsonObject::get(std::string_view key) {
   remember(key);
@@ -263,23 +266,29 @@ JsonArray JsonObject::array(std::string_view key) {
 
 void JsonObject::no_other_keys() {
   if (!valid()) return;
-  std::size_t i = 0;
+  // A key given twice: simdjson finds the first, another reader the last, so neither is taken.
+  // Each field is found among the known keys anyway; its index marks it seen.
+  std::uint64_t seen = 0;
+  std::vector<bool> seen_more;
   for (auto field : o_) {
-    if (!known(field.key)) {
+    const std::size_t k = known_index(field.key);
+    if (k == kUnknown) {
       r_->fail(path_of(field.key), "unknown field");
       return;
     }
-    // A key given twice: simdjson finds the first, another reader the last, so neither is taken.
-    // (Objects here have a dozen keys at most: the pairs are cheap.)
-    std::size_t j = 0;
-    for (auto earlier : o_) {
-      if (j++ == i) break;
-      if (earlier.key == field.key) {
-        r_->fail(path_of(field.key), "given twice in one object");
-        return;
-      }
+    bool twice = false;
+    if (k < 64) {
+      twice = (seen >> k) & 1u;
+      seen |= std::uint64_t{1} << k;
+    } else {
+      if (seen_more.size() <= k - 64) seen_more.resize(k - 63);
+      twice = seen_more[k - 64];
+      seen_more[k - 64] = true;
     }
-    ++i;
+    if (twice) {
+      r_->fail(path_of(field.key), "given twice in one object");
+      return;
+    }
   }
 }
 

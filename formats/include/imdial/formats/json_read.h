@@ -99,6 +99,8 @@ class JsonObject {
   // readers build millions of these.
   void remember(std::string_view key);
   bool known(std::string_view key) const;
+  static constexpr std::size_t kUnknown = static_cast<std::size_t>(-1);
+  std::size_t known_index(std::string_view key) const;  // kUnknown when not asked for
   std::array<std::string_view, 12> known_inline_;
   std::size_t known_count_ = 0;
   std::vector<std::string_view> known_more_;
