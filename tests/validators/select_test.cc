@@ -217,6 +217,26 @@ TEST_F(DatasetOps, TheSampleFilteredIntoItsSplitsMergesBackInOrder) {
   EXPECT_FALSE(fs::exists(tmp_ / "x.jsonl"));
 }
 
+// On the real sample every image holds several targets: held-out categories drawn by fraction
+// share their images with seen ones, so test-unseen stays empty, and the split says so. A
+// --unseen-categories file saved with a byte-order mark and CRLF reads as its names.
+TEST_F(DatasetOps, SplitSaysWhereHeldOutTargetsWent) {
+  const fs::path sample = fs::path(IMDIAL_SOURCE_DIR) / "data" / "sample";
+  const fs::path d = tmp_ / "sample.imdial.jsonl";
+  ASSERT_EQ(run_imdial({"ingest", "labelstudio", (sample / "labelstudio-export.json").string(), "--images", (sample / "images").string(),
+                        "-o", d.string()}).exit_code, 0);
+  auto r = run_imdial({"split", d.string(), "-o", (tmp_ / "uf").string(), "--unseen-fraction", "0.3", "--seed", "7"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("note: 12 dialogues of 12 with a held-out target share an image with seen targets: kept out of train, "
+                       "in val/test-seen, not test-unseen (test-unseen is empty)"),
+            std::string::npos) << r.out;
+  imdial::testing::spit(tmp_ / "unseen.txt", "\xEF\xBB\xBF" "tea box\r\n");
+  auto b = run_imdial({"split", d.string(), "-o", (tmp_ / "ub").string(), "--unseen-categories", (tmp_ / "unseen.txt").string()});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NE(b.out.find("held out: 'tea box'"), std::string::npos) << b.out;
+  EXPECT_TRUE(fs::exists(tmp_ / "ub" / "test-unseen.imdial.jsonl"));
+}
+
 TEST_F(DatasetOps, MergeResolvesDuplicatesOnlyWhenTold) {
   const fs::path a = write("a.imdial.jsonl", {good_record("x"), good_record("y", Split::kVal, "images/2.png")});
   const fs::path b = write("b.imdial.jsonl", {good_record("x", Split::kVal, "images/3.png")});

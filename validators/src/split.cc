@@ -52,7 +52,7 @@ Result<std::vector<std::string>> read_category_file(const std::filesystem::path&
   auto text = read_input(path, "a category list");
   if (!text) return text.error();
   std::vector<std::string> out;
-  std::istringstream in(*text);
+  std::istringstream in{std::string(without_bom(*text))};
   std::string line;
   while (std::getline(in, line)) {
     if (auto k = category_key(line.substr(0, line.find('#'))); !k.empty()) out.push_back(k);
@@ -211,6 +211,18 @@ Result<SplitReport> split_dataset(const SplitOptions& o) {
   SplitReport rep;
   rep.seed = o.seed;
   rep.unseen_categories.assign(unseen.begin(), unseen.end());
+  // Held-out targets that share an image with seen ones are kept out of train but cannot be in
+  // test-unseen: said, so an empty or small test-unseen is no surprise.
+  std::size_t unseen_targets = 0, unseen_elsewhere = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (unseen.count(target_category(i))) {
+      ++unseen_targets;
+      if (assigned[i] != Split::kTestUnseen && assigned[i] != Split::kTestCluttered) ++unseen_elsewhere;
+    }
+  if (unseen_elsewhere)
+    rep.notes.push_back(plural(unseen_elsewhere, "dialogue") + " of " + std::to_string(unseen_targets) +
+                        " with a held-out target share an image with seen targets: kept out of train, in val/test-seen, "
+                        "not test-unseen" + (unseen_elsewhere == unseen_targets ? " (test-unseen is empty)" : ""));
   Dataset out;
   std::vector<std::vector<Record>> files;
   for (Split s : all) {
@@ -332,6 +344,7 @@ std::string format_split_text(const SplitReport& rep) {
     out += '\n';
   }
   for (const auto& f : rep.removed) out += "removed " + f.string() + " (an earlier split's; this one has no such split)\n";
+  for (const auto& note : rep.notes) out += "note: " + note + '\n';
   if (!rep.warnings.empty()) out += std::to_string(rep.warnings.size()) + " warnings (imdial validate shows them)\n";
   out += "seed: " + std::to_string(rep.seed) + " (the same input and seed give the same files)\n";
   out += "manifest: " + rep.manifest.string() + '\n';
@@ -343,6 +356,9 @@ std::string format_split_json(const SplitReport& rep) {
   w.begin_object();
   w.key("written").value(rep.written());
   w.key("manifest").value(rep.manifest.string());
+  w.key("notes").begin_array();
+  for (const auto& note : rep.notes) w.value(note);
+  w.end_array();
   w.key("removed").begin_array();
   for (const auto& f : rep.removed) w.value(f.string());
   w.end_array();

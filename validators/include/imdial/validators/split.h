@@ -51,6 +51,7 @@ struct SplitReport {
   // Split files an earlier split into this folder wrote (its manifest names them) that this one
   // did not: removed once the new manifest is written, so the folder holds one split.
   std::vector<std::filesystem::path> removed;
+  std::vector<std::string> notes;  // what a reader of the split should know (held-out targets elsewhere)
   std::uint64_t seed = 0;         // the seed used (the command's default when none was given)
   std::vector<Finding> findings;  // why nothing was written (error findings of the outputs)
   std::vector<Finding> warnings;  // warning findings of the outputs (files were written)
