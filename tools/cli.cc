@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 
 #include "imdial/formats/input_file.h"
 #include "imdial/formats/json.h"
+#include "imdial/formats/media_paths.h"
 #include "imdial/formats/text.h"
 
 namespace imdial::tools {
@@ -24,27 +26,74 @@ CommandApp::CommandApp(std::string_view command, std::string description)
 
 namespace {
 
-// -o names a file no other option of the command names (an input, or a second output such as
-// --report): writing it would destroy what the command reads. An empty -o is no file name.
-// Checked for every command at once, by the parsed values.
+// An output option (-o, --report, --record, --draw) names a file no other option of the command
+// names: not an input (a path, or the PATH of a KIND:PATH such as baseline:model.json), not
+// another output, and no image or cloud inside a folder the command reads (--images, ...);
+// writing it would destroy what the command reads. An empty -o is no file name. Checked for every
+// command at once, by the parsed values.
+bool is_output_option(const CLI::Option& o) {
+  for (const char* name : {"-o", "--report", "--record", "--draw"})
+    if (o.check_name(name)) return true;
+  return false;
+}
+
+bool is_input_folder_option(const CLI::Option& o) {
+  for (const char* name : {"--images", "--clouds", "--image-root", "--cloud-root"})
+    if (o.check_name(name)) return true;
+  return false;
+}
+
+// An image or a cloud: what a command reads from its --images / --clouds folders (a dataset kept
+// beside its images is no such file).
+bool is_media_file(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* e : {".png", ".jpg", ".jpeg", ".pcd", ".bmp", ".tif", ".tiff"})
+    if (ext == e) return true;
+  return false;
+}
+
+// The paths a value may name: itself, and PATH of KIND:PATH.
+std::vector<std::string> paths_in(const std::string& value) {
+  std::vector<std::string> out = {value};
+  const auto colon = value.find(':');
+  if (colon != std::string::npos && colon > 0 && colon + 1 < value.size() &&
+      std::all_of(value.begin(), value.begin() + static_cast<std::ptrdiff_t>(colon), [](char c) { return std::isalnum(static_cast<unsigned char>(c)); }))
+    out.push_back(value.substr(colon + 1));
+  return out;
+}
+
 std::optional<Error> output_over_input(const CLI::App& app) {
   for (const CLI::App* sub : app.get_subcommands())
     if (auto e = output_over_input(*sub)) return e;
-  const CLI::Option* out = app.get_option_no_throw("-o");
-  if (!out || out->count() == 0) return std::nullopt;
-  const std::string output = out->results().front();
-  if (output.empty()) return make_error("an empty file name", "-o");
-  for (const CLI::Option* o : app.get_options()) {
-    if (o == out || o->get_expected_max() == 0) continue;  // flags hold no paths
-    for (const std::string& value : o->results()) {
-      if (value.empty() || !same_file(value, output)) continue;
+  for (const CLI::Option* out : app.get_options()) {
+    if (!is_output_option(*out) || out->count() == 0) continue;
+    const std::string field = out->check_name("-o") ? "-o" : out->get_name();
+    const std::string output = out->results().front();
+    if (output.empty()) return make_error("an empty file name", field);
+    std::error_code ec;
+    const bool output_exists = std::filesystem::exists(output, ec);
+    for (const CLI::Option* o : app.get_options()) {
+      if (o == out || o->get_expected_max() == 0) continue;  // flags hold no paths
       const bool named = o->get_name().rfind('-', 0) == 0;
-      std::error_code ec;
-      if (std::filesystem::exists(value, ec))
-        return make_error("the output is also an input (" + value + (named ? ", " + o->get_name() : std::string()) +
-                              "): write the output elsewhere",
-                          "-o");
-      return make_error(output + " is also " + (named ? o->get_name() : "'" + value + "'") + ": give each output its own file", "-o");
+      const std::string name = named ? o->get_name() : std::string();
+      for (const std::string& value : o->results())
+        for (const std::string& path : paths_in(value)) {
+          if (path.empty()) continue;
+          if (is_input_folder_option(*o) && output_exists && is_media_file(output) && std::filesystem::is_directory(path, ec)) {
+            const auto rel = real_path(output).lexically_relative(real_path(path));
+            if (!rel.empty() && *rel.begin() != "..")
+              return make_error(output + " is inside " + name + " " + path + " (a folder this command reads): write the output elsewhere",
+                                field);
+          }
+          if (!same_file(path, output)) continue;
+          if (is_output_option(*o))
+            return make_error(output + " is also " + name + ": give each output its own file", field);
+          if (std::filesystem::exists(path, ec))
+            return make_error("the output is also an input (" + path + (named ? ", " + name : std::string()) + "): write the output elsewhere",
+                              field);
+          return make_error(output + " is also " + (named ? name : "'" + value + "'") + ": give each output its own file", field);
+        }
     }
   }
   return std::nullopt;

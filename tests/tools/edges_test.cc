@@ -474,7 +474,13 @@ TEST(OutputOverInput, RefusedForEveryCommandByTheFileItNames) {
   ASSERT_EQ(in.exit_code, 0) << in.err;
   fs::create_symlink("d.imdial.jsonl", dir / "link.jsonl");
   fs::create_hard_link(d, dir / "hard.jsonl");
+  spit(dir / "model.json", "{}");  // the checks come before anything is read
+  fs::copy_file(kExport, dir / "export.json");
+  fs::create_symlink("export.json", dir / "export-link.json");
+  fs::create_directories(dir / "images");
+  fs::copy_file(kSample / "images" / "learn0.png", dir / "images" / "learn0.png");
   const auto before = snapshot(dir.path());
+  const std::string model = (dir / "model.json").string();
   const std::string link = (dir / "link.jsonl").string(), hard = (dir / "hard.jsonl").string();
   const std::string refused = "imdial: -o: the output is also an input (";
   struct Case {
@@ -493,6 +499,18 @@ TEST(OutputOverInput, RefusedForEveryCommandByTheFileItNames) {
         (dir / "n.jsonl").string()},
        "imdial: -o: " + (dir / "n.jsonl").string() + " is also --report: give each output its own file\n"},
       {{"stats", d.string(), "-o", ""}, "imdial: -o: an empty file name\n"},
+      // A KIND:PATH value names PATH; every output option is checked, not only -o.
+      {{"run", d.string(), "--modules", "baseline:" + model, "--user", "oracle", "-o", model},
+       refused + model + ", --modules): write the output elsewhere\n"},
+      {{"run", d.string(), "--modules", "baseline:" + model, "--user", "oracle", "-o", (dir / "t.jsonl").string(), "--record", model},
+       "imdial: --record: the output is also an input (" + model + ", --modules): write the output elsewhere\n"},
+      {{"ingest", "labelstudio", (dir / "export.json").string(), "--no-images", "-o", (dir / "n.jsonl").string(), "--report",
+        (dir / "export-link.json").string()},
+       "imdial: --report: the output is also an input (" + (dir / "export.json").string() + "): write the output elsewhere\n"},
+      // An image in a folder the command reads images from.
+      {{"ingest", "labelstudio", kExport, "--images", (dir / "images").string(), "-o", (dir / "images" / "learn0.png").string()},
+       "imdial: -o: " + (dir / "images" / "learn0.png").string() + " is inside --images " + (dir / "images").string() +
+           " (a folder this command reads): write the output elsewhere\n"},
   };
   for (const Case& c : cases) {
     auto r = run_imdial(c.args);
