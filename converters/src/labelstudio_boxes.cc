@@ -12,6 +12,7 @@
 
 #include "imdial/formats/image.h"
 #include "imdial/formats/json.h"
+#include "imdial/formats/text.h"
 #include "imdial/formats/ordered_pool.h"
 #include "labelstudio_assemble.h"
 #include "labelstudio_images.h"
@@ -300,6 +301,10 @@ BoxesReport run_boxes(const std::function<Status(const ls::TaskChunkFn&)>& sourc
   if (!st && !stopped) report.errors.push_back(st.error());  // not reached after the first error
   // An export without a task lists nothing: an error, not an empty listing.
   if (report.tasks == 0 && report.errors.empty()) report.errors.push_back(file_error(std::string(file), "no tasks"));
+  // Tasks without one rectangle to list (every annotation cancelled or empty) list nothing either.
+  if (report.tasks > 0 && report.rects == 0 && report.without_size == 0 && report.other_regions.empty() && report.errors.empty())
+    report.errors.push_back(file_error(std::string(file), "no rectangles in its " + plural(report.tasks, "task") +
+                                                           (options.include_predictions ? "" : " (predictions are listed with --predictions)")));
   return report;
 }
 

@@ -110,6 +110,11 @@ void read_source(FieldReader& r, JsonObject o, Record& rec) {
                        std::string(json_type_name(field.value)));
       return;
     }
+    for (const auto& [key, value] : rec.source)  // (a handful of keys)
+      if (key == field.key) {
+        r.fail(path, "given twice in one object");
+        return;
+      }
     rec.source.emplace_back(std::string(field.key), std::move(v));
   }
 }

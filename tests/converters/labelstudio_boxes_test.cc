@@ -198,7 +198,8 @@ TEST(LabelStudioBoxes, ImportFilePredictionsAreListedWithThePredictionsFlag) {
   std::vector<LabelStudioRect> rects;
   auto collect = [&](const LabelStudioRect& r) { rects.push_back(r); };
   BoxesReport without = labelstudio_boxes_text(text, "mem.json", o, collect);
-  ASSERT_TRUE(without.errors.empty()) << without.errors[0].str();
+  ASSERT_EQ(without.errors.size(), 1u);  // nothing to list is an error, with the way to the predictions
+  EXPECT_EQ(without.errors[0].str(), "mem.json: no rectangles in its 1 task (predictions are listed with --predictions)");
   EXPECT_TRUE(rects.empty());
   o.include_predictions = true;
   BoxesReport with = labelstudio_boxes_text(text, "mem.json", o, collect);

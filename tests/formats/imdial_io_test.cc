@@ -123,6 +123,13 @@ TEST(ImdialIo, AKeyGivenTwiceIsAnError) {
   ASSERT_NE(at, std::string::npos);
   nested.insert(at, "\"width\":1,");
   EXPECT_EQ(parse_imdial_record(nested).error().str(), "image.width: given twice in one object");
+  Record with_source = full_record();
+  with_source.source = {{"task", std::int64_t{40}}};
+  std::string in_source = format_imdial_record(with_source);
+  const auto task = in_source.find("\"task\":40");
+  ASSERT_NE(task, std::string::npos);
+  in_source.insert(task, "\"task\":41,");
+  EXPECT_EQ(parse_imdial_record(in_source).error().str(), "source.task: given twice in one object");
   EXPECT_TRUE(parse_imdial_record(line).ok());
 }
 
