@@ -13,6 +13,9 @@
 namespace imdial::converters::testing {
 
 namespace fs = std::filesystem;
+using imdial::testing::slurp;
+using imdial::testing::spit;
+using imdial::testing::TempDir;
 
 inline const fs::path kSource = IMDIAL_SOURCE_DIR;
 inline const fs::path kData = fs::path(IMDIAL_TEST_DATA) / "labelstudio";

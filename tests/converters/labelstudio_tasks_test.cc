@@ -19,10 +19,7 @@
 namespace imdial::converters {
 namespace {
 
-using imdial::testing::TempDir;
-using imdial::testing::slurp;
-using imdial::testing::spit;
-using namespace imdial::converters::testing;
+using namespace imdial::converters::testing;  // the fixtures, fs, TempDir, slurp, spit
 
 // ------------------------------------------------------------------ tasks back out, round trip
 
