@@ -9,6 +9,7 @@
 #include <string>
 
 #include "imdial/converters/export_tsv.h"
+#include "export_fixtures.h"
 #include "support/test_support.h"
 
 namespace imdial::converters {
@@ -19,13 +20,8 @@ using testing::slurp;
 using testing::spit;
 using testing::TempDir;
 
-const fs::path kPrompts = fs::path(IMDIAL_SOURCE_DIR) / "data" / "prompts" / "reference.json";
-
-PromptSet reference_prompts() {
-  auto p = load_prompt_set(kPrompts);
-  EXPECT_TRUE(p.ok()) << (p.ok() ? "" : p.error().str());
-  return p.ok() ? *p : PromptSet{};
-}
+using export_fixtures::kPrompts;
+using export_fixtures::reference_prompts;
 
 // ------------------------------------------------------------------------------------------------
 // Normaliser and prompt set

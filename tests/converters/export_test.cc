@@ -20,6 +20,7 @@
 #include "imdial/formats/hash.h"
 #include "imdial/formats/imdial_io.h"
 #include "imdial/formats/json_read.h"
+#include "export_fixtures.h"
 #include "support/test_support.h"
 
 namespace imdial::converters {
@@ -31,13 +32,8 @@ using testing::spit;
 using testing::TempDir;
 
 const fs::path kData = fs::path(IMDIAL_TEST_DATA) / "export";
-const fs::path kPrompts = fs::path(IMDIAL_SOURCE_DIR) / "data" / "prompts" / "reference.json";
-
-PromptSet reference_prompts() {
-  auto p = load_prompt_set(kPrompts);
-  EXPECT_TRUE(p.ok()) << (p.ok() ? "" : p.error().str());
-  return p.ok() ? *p : PromptSet{};
-}
+using export_fixtures::kPrompts;
+using export_fixtures::reference_prompts;
 
 // temp/data/dataset.imdial.jsonl from the two prograsp files, with temp/data/images/.
 fs::path make_dataset(const TempDir& tmp) {
